@@ -1,0 +1,105 @@
+"""The probe block: the one data layout shared by the rig, the diagnostics, bags and replays.
+
+A block is what one `rotor/probes` message carries (see interfaces.md): K = 10 channels of
+N samples, row-major [channel][sample], with the channel names comma-separated in
+`layout.dim[0].label`. This module knows no ROS: `decode_message` reads any object shaped
+like `std_msgs/msg/Float64MultiArray` (an rclpy message or one deserialised by rosbags).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+CHANNELS: tuple[str, ...] = (
+    "time",
+    "bearing_a_x", "bearing_a_y",
+    "disk_b_x", "disk_b_y",
+    "disk_c_x", "disk_c_y",
+    "bearing_d_x", "bearing_d_y",
+    "keyphasor",
+)
+CHANNEL_LABEL = ",".join(CHANNELS)
+STATIONS: tuple[str, ...] = ("bearing_a", "disk_b", "disk_c", "bearing_d")
+DISPLACEMENT_CHANNELS: tuple[str, ...] = CHANNELS[1:9]
+SAMPLE_LABEL = "sample"
+
+
+class LayoutError(ValueError):
+    """A message is not a probe block this package understands."""
+
+
+@dataclass(frozen=True)
+class ProbeBlock:
+    """One block of probe samples.
+
+    Attributes:
+        time_s: sim time of each sample, shape (N,).
+        displacement_um: shaft displacement in micrometres, shape (8, N), rows in
+            `DISPLACEMENT_CHANNELS` order (x, y of stations A, B, C, D).
+        keyphasor: 1.0 on the first sample after the once-per-turn mark, else 0.0, shape (N,).
+    """
+
+    time_s: np.ndarray
+    displacement_um: np.ndarray
+    keyphasor: np.ndarray
+
+    @property
+    def n_samples(self) -> int:
+        return int(self.time_s.shape[0])
+
+    def station(self, name: str) -> tuple[np.ndarray, np.ndarray]:
+        """x and y displacement (µm) of one station, e.g. `"disk_c"`."""
+        row = 2 * STATIONS.index(name)
+        return self.displacement_um[row], self.displacement_um[row + 1]
+
+    def as_matrix(self) -> np.ndarray:
+        """The (10, N) channel matrix in `CHANNELS` order."""
+        return np.vstack([self.time_s[None, :], self.displacement_um, self.keyphasor[None, :]])
+
+
+def encode(block: ProbeBlock) -> tuple[str, int, int, np.ndarray]:
+    """The message fields for a block: (channel label, K, N, flat row-major float64 data)."""
+    matrix = np.ascontiguousarray(block.as_matrix(), dtype=np.float64)
+    return CHANNEL_LABEL, matrix.shape[0], matrix.shape[1], matrix.ravel()
+
+
+def decode(label: str, sizes: tuple[int, ...], data: np.ndarray | bytes | memoryview) -> ProbeBlock:
+    """Check a block's layout and return it as a ProbeBlock.
+
+    Args:
+        label: `layout.dim[0].label`, the comma-separated channel names.
+        sizes: `(dim[0].size, dim[1].size)`.
+        data: the flat float64 payload.
+
+    Raises:
+        LayoutError: the labels, sizes or payload length do not match the contract.
+    """
+    if label != CHANNEL_LABEL:
+        raise LayoutError(f"channel label {label[:80]!r} is not {CHANNEL_LABEL!r}")
+    if len(sizes) != 2:
+        raise LayoutError(f"expected 2 layout dimensions (channels, samples), got {len(sizes)}")
+    n_channels, n_samples = (int(s) for s in sizes)
+    if n_channels != len(CHANNELS):
+        raise LayoutError(f"layout says {n_channels} channels, the label names {len(CHANNELS)}")
+    if n_samples < 1:
+        raise LayoutError("layout says 0 samples")
+    flat = np.frombuffer(data, dtype=np.float64) if not isinstance(data, np.ndarray) \
+        else np.asarray(data, dtype=np.float64)
+    if flat.size != n_channels * n_samples:
+        raise LayoutError(f"payload has {flat.size} values, layout says {n_channels}x{n_samples}")
+    matrix = flat.reshape(n_channels, n_samples)
+    return ProbeBlock(time_s=matrix[0], displacement_um=matrix[1:9], keyphasor=matrix[9])
+
+
+def decode_message(msg) -> ProbeBlock:
+    """Decode a Float64MultiArray-shaped message (rclpy or rosbags) into a ProbeBlock."""
+    dims = msg.layout.dim
+    if len(dims) < 1:
+        raise LayoutError("message has no layout dimensions")
+    data = msg.data
+    if not isinstance(data, np.ndarray):
+        data = np.frombuffer(data, dtype=np.float64) if hasattr(data, "tobytes") or \
+            isinstance(data, (bytes, memoryview)) else np.asarray(data, dtype=np.float64)
+    return decode(dims[0].label, tuple(d.size for d in dims), data)
