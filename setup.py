@@ -1,0 +1,50 @@
+"""Install rules for the rotor_monitoring ament_python package."""
+
+from glob import glob
+import os
+
+from setuptools import find_packages, setup
+
+PACKAGE_NAME = "rotor_monitoring"
+HERE = os.path.dirname(os.path.abspath(__file__))
+
+
+def share_files(folder: str) -> list[str]:
+    """Every plain file directly inside ``folder``, relative to this file, sorted."""
+    return sorted(
+        os.path.relpath(path, HERE)
+        for path in glob(os.path.join(HERE, folder, "*"))
+        if os.path.isfile(path)
+    )
+
+
+setup(
+    name=PACKAGE_NAME,
+    version="0.1.0",
+    packages=find_packages(exclude=["test", "test.*"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE_NAME}"]),
+        (f"share/{PACKAGE_NAME}", ["package.xml"]),
+        (f"share/{PACKAGE_NAME}/config", share_files("config")),
+        (f"share/{PACKAGE_NAME}/launch", share_files("launch")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="rotor_monitoring developers",
+    maintainer_email="maintainers@rotor-monitoring.dev",
+    description=(
+        "Simulated double-disk rotor-bearing rig and online condition monitoring "
+        "(oil whirl, oil whip, rub) for ROS 2 Jazzy."
+    ),
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "rig_sim = rotor_rig_sim.node:main",
+            "diagnostics = rotor_diagnostics.node:main",
+            "record = rotor_diagnostics.record:main",
+            "replay = rotor_diagnostics.replay:main",
+            "bifurcation = rotor_rig_sim.bifurcation:main",
+            "evaluate = rotor_diagnostics.evaluate:main",
+        ],
+    },
+)

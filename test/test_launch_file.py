@@ -1,0 +1,171 @@
+"""The launch file builds the intended description (checked against stand-in launch modules).
+
+``launch`` and ``launch_ros`` are not installable from PyPI here, so this test puts small
+recording stand-ins for the few names the launch file uses into ``sys.modules``, runs
+``generate_launch_description()`` and checks what it asked for.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import sys
+import types
+from pathlib import Path
+
+import pytest
+import yaml
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+LAUNCH_FILE = REPO_ROOT / "launch" / "rotor_monitoring.launch.py"
+PACKAGE = "rotor_monitoring"
+
+
+class Recorded:
+    """Base of the stand-ins: keeps the constructor arguments."""
+
+    def __init__(self, *args, **kwargs) -> None:
+        self.args = args
+        self.kwargs = kwargs
+
+
+class LaunchDescription(Recorded):
+    @property
+    def entities(self) -> list:
+        return list(self.args[0]) if self.args else list(self.kwargs.get("initial_entities", []))
+
+
+class DeclareLaunchArgument(Recorded):
+    @property
+    def name(self) -> str:
+        return self.args[0] if self.args else self.kwargs["name"]
+
+
+class LaunchConfiguration(Recorded):
+    @property
+    def variable_name(self) -> str:
+        return self.args[0] if self.args else self.kwargs["variable_name"]
+
+
+class Node(Recorded):
+    pass
+
+
+def _module(name: str, **attrs) -> types.ModuleType:
+    module = types.ModuleType(name)
+    for key, value in attrs.items():
+        setattr(module, key, value)
+    return module
+
+
+@pytest.fixture
+def description(monkeypatch: pytest.MonkeyPatch) -> LaunchDescription:
+    """The launch file's description, with the package share directory = the repo root."""
+    share_lookups: list[str] = []
+
+    def get_package_share_directory(package: str) -> str:
+        share_lookups.append(package)
+        return str(REPO_ROOT)
+
+    fakes = {
+        "launch": _module("launch", LaunchDescription=LaunchDescription),
+        "launch.actions": _module("launch.actions", DeclareLaunchArgument=DeclareLaunchArgument),
+        "launch.substitutions": _module(
+            "launch.substitutions", LaunchConfiguration=LaunchConfiguration
+        ),
+        "launch_ros": _module("launch_ros"),
+        "launch_ros.actions": _module("launch_ros.actions", Node=Node),
+        "ament_index_python": _module("ament_index_python"),
+        "ament_index_python.packages": _module(
+            "ament_index_python.packages",
+            get_package_share_directory=get_package_share_directory,
+        ),
+    }
+    for name, module in fakes.items():
+        monkeypatch.setitem(sys.modules, name, module)
+    spec = importlib.util.spec_from_file_location("rotor_monitoring_launch", LAUNCH_FILE)
+    assert spec is not None and spec.loader is not None
+    launch_module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(launch_module)
+    result = launch_module.generate_launch_description()
+    assert isinstance(result, LaunchDescription)
+    assert share_lookups and set(share_lookups) == {PACKAGE}
+    return result
+
+
+def _nodes(description: LaunchDescription) -> dict[str, Node]:
+    nodes = [e for e in description.entities if isinstance(e, Node)]
+    return {node.kwargs["name"]: node for node in nodes}
+
+
+def _arguments(description: LaunchDescription) -> dict[str, DeclareLaunchArgument]:
+    return {
+        e.name: e for e in description.entities if isinstance(e, DeclareLaunchArgument)
+    }
+
+
+def _parameter_files(node: Node) -> list[Path]:
+    return [Path(p) for p in node.kwargs.get("parameters", []) if isinstance(p, str)]
+
+
+def _parameter_overrides(node: Node) -> dict:
+    merged: dict = {}
+    for entry in node.kwargs.get("parameters", []):
+        if isinstance(entry, dict):
+            merged.update(entry)
+    return merged
+
+
+def test_declares_the_launch_arguments(description: LaunchDescription) -> None:
+    arguments = _arguments(description)
+    assert set(arguments) == {"rig_config", "namespace", "use_sim_time"}
+    for argument in arguments.values():
+        assert argument.kwargs.get("description"), f"{argument.name} has no description"
+    rig_config = Path(arguments["rig_config"].kwargs["default_value"])
+    assert rig_config == REPO_ROOT / "config" / "test_rig.yaml"
+    assert rig_config.is_file(), f"default rig configuration {rig_config} does not exist"
+    assert arguments["namespace"].kwargs["default_value"] == ""
+    assert arguments["use_sim_time"].kwargs["default_value"] == "false"
+
+
+def test_starts_rig_sim_and_diagnostics(description: LaunchDescription) -> None:
+    nodes = _nodes(description)
+    assert set(nodes) == {"rig_sim", "rotor_diagnostics"}
+    assert nodes["rig_sim"].kwargs["executable"] == "rig_sim"
+    assert nodes["rotor_diagnostics"].kwargs["executable"] == "diagnostics"
+    for node in nodes.values():
+        assert node.kwargs["package"] == PACKAGE
+        namespace = node.kwargs["namespace"]
+        assert isinstance(namespace, LaunchConfiguration)
+        assert namespace.variable_name == "namespace"
+
+
+def test_launch_arguments_reach_the_nodes(description: LaunchDescription) -> None:
+    nodes = _nodes(description)
+    rig = _parameter_overrides(nodes["rig_sim"])
+    assert rig["config_file"].variable_name == "rig_config"
+    assert rig["publish_clock"].variable_name == "use_sim_time"
+    diagnostics = _parameter_overrides(nodes["rotor_diagnostics"])
+    assert diagnostics["use_sim_time"].variable_name == "use_sim_time"
+
+
+@pytest.mark.parametrize(
+    ("node_name", "file_name"),
+    [("rig_sim", "rig_sim.yaml"), ("rotor_diagnostics", "diagnostics.yaml")],
+)
+def test_parameter_files_exist_and_name_the_node(
+    description: LaunchDescription, node_name: str, file_name: str
+) -> None:
+    files = _parameter_files(_nodes(description)[node_name])
+    assert files == [REPO_ROOT / "config" / file_name]
+    path = files[0]
+    assert path.is_file(), f"{path} does not exist"
+    content = yaml.safe_load(path.read_text())
+    assert isinstance(content, dict), f"{path} is not a YAML mapping"
+    # A parameter file applies only to the node it names, or by wildcard (/**, /**/name:
+    # those also reach the node when the launch file's namespace argument is set).
+    accepted = (node_name, f"/{node_name}", f"/**/{node_name}", "/**")
+    assert set(content) & set(accepted), (
+        f"{path} names {sorted(content)}, so node {node_name} would not get its parameters"
+    )
+    key = next(k for k in accepted if k in content)
+    assert isinstance(content[key], dict) and "ros__parameters" in content[key]
