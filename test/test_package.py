@@ -144,9 +144,13 @@ def test_install_tree_has_scripts_and_share_files(colcon_workspace: dict) -> Non
     assert (install / "share" / "ament_index" / "resource_index" / "packages" / PACKAGE).is_file()
     assert (share / "launch" / "rotor_monitoring.launch.py").is_file()
     for folder in ("config", "launch"):
-        in_repo = {p.name for p in (REPO_ROOT / folder).iterdir() if p.is_file()}
-        installed = {p.name for p in (share / folder).iterdir()} if (share / folder).is_dir() else set()
+        in_repo = _file_names(REPO_ROOT / folder)
+        installed = _file_names(share / folder)
         assert in_repo == installed, f"{folder}/: repo {sorted(in_repo)} != installed {sorted(installed)}"
-    yaml_files = {p.name for p in (REPO_ROOT / "config").glob("*.yaml")}
+    yaml_files = {name for name in _file_names(REPO_ROOT / "config") if name.endswith(".yaml")}
     assert yaml_files, "config/ holds no *.yaml"
-    assert yaml_files <= {p.name for p in (share / "config").iterdir()}
+
+
+def _file_names(folder: Path) -> set[str]:
+    """Names of the plain files directly in ``folder`` (none if it does not exist)."""
+    return {p.name for p in folder.iterdir() if p.is_file()} if folder.is_dir() else set()
