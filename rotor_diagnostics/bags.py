@@ -354,7 +354,8 @@ class _Source(Protocol):
 
 
 _STORAGE_ERRORS = (ReaderError, apsw.Error, sqlite3.Error, OSError, EOFError, ValueError,
-                   struct.error, RuntimeError, KeyError, IndexError, zstd.ZstdError)
+                   struct.error, RuntimeError, KeyError, IndexError, OverflowError,
+                   zstd.ZstdError)
 
 
 class _RosbagsSource:
@@ -450,6 +451,7 @@ class _McapSalvage:
         with path.open("rb") as f:
             if f.read(8) != MCAP_MAGIC:
                 raise BagUnreadable(path, f"not an MCAP file ({why})")
+        log.warning("%s: %s; reading its records one by one.", path, why)
         self.schemas: dict[int, str] = {}
         self.channels: dict[int, BagTopic] = {}
         self.damage: str | None = None
@@ -565,28 +567,25 @@ class _SqliteSalvage:
             raise BagUnreadable(path, f"{exc} (rosbags: {why})") from exc
         self._topics = {tid: BagTopic(name, mtype, _parse_qos_text(qos or ""), None)
                         for tid, name, mtype, qos in rows}
+        log.warning("%s: %s; reading its rows one by one.", path, why)
 
     def topics(self) -> dict[str, BagTopic]:
         return {t.name: t for t in self._topics.values()}
 
     def messages(self, names: set[str]) -> Iterator[tuple[str, int, bytes]]:
-        last_id = -1
-        while True:
-            try:
-                rows = self.db.execute(
-                    "SELECT id, topic_id, timestamp, data FROM messages WHERE id > ? "
-                    "ORDER BY id LIMIT 256", (last_id,)).fetchall()
-            except sqlite3.Error as exc:
-                raise _Damage(f"database error after row {last_id}: {exc}") from exc
-            if not rows:
-                return
+        last_id = None
+        try:
+            rows = self.db.execute("SELECT id, topic_id, timestamp, data FROM messages ORDER BY id")
             for row_id, tid, stamp, data in rows:
-                last_id = row_id
                 topic = self._topics.get(tid)
                 if topic is None:
                     raise _Damage(f"row {row_id} refers to unknown topic id {tid}")
+                last_id = row_id
                 if topic.name in names:
                     yield topic.name, int(stamp), bytes(data)
+        except sqlite3.Error as exc:
+            after = "before the first row" if last_id is None else f"after row {last_id}"
+            raise _Damage(f"database error {after}: {exc}") from exc
 
     def close(self) -> None:
         self.db.close()
