@@ -1,0 +1,126 @@
+"""Force laws of the rig (model.md), as compiled scalar kernels.
+
+Every function works in SI units on one station and returns the force (N) on the rotor.
+They are `numba.njit` so that the integrator's right-hand side inlines them; called from
+Python they behave like ordinary functions, which is how the tests use them.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+HALF_PI = 0.5 * math.pi
+
+
+@njit(cache=True)
+def short_bearing_force_nd(x: float, y: float, u_x: float, u_y: float) -> tuple[float, float]:
+    """Nondimensional short-bearing (Capone) oil-film force on the journal, without ρ.
+
+    Args:
+        x, y: journal position over radial clearance C, x² + y² < 1.
+        u_x, u_y: the two "squeeze-corrected" coordinates of model.md,
+            u_x = x − 2y', u_y = y + 2x' (any positive common scale factor is allowed:
+            only their direction enters here).
+
+    Returns:
+        (gx, gy) with f = ρ · g, where ρ = |(u_x, u_y)| in nondimensional units.
+    """
+    alpha = math.atan2(u_y, u_x) - math.pi
+    sin_a = math.sin(alpha)
+    cos_a = math.cos(alpha)
+    q = 1.0 - x * x - y * y
+    sqrt_q = math.sqrt(q)
+    u = y * cos_a - x * sin_a
+    g = (2.0 / sqrt_q) * (HALF_PI + math.atan(u / sqrt_q))
+    v = (2.0 + u * g) / q
+    s = x * cos_a + y * sin_a
+    s_term = s / (1.0 - s * s)
+    gx = -(3.0 * x * v - sin_a * g - 2.0 * cos_a * s_term) / q
+    gy = -(3.0 * y * v + cos_a * g - 2.0 * sin_a * s_term) / q
+    return gx, gy
+
+
+@njit(cache=True)
+def short_bearing_force_nd_full(x: float, y: float, xp: float, yp: float) -> tuple[float, float]:
+    """Nondimensional oil-film force (fx, fy) of model.md, with x' = dx/dτ, τ = ωt."""
+    u_x = x - 2.0 * yp
+    u_y = y + 2.0 * xp
+    rho = math.sqrt(u_x * u_x + u_y * u_y)
+    gx, gy = short_bearing_force_nd(x, y, u_x, u_y)
+    return rho * gx, rho * gy
+
+
+@njit(cache=True)
+def oil_film_force(
+    pos_x: float, pos_y: float, vel_x: float, vel_y: float, omega: float,
+    film_coefficient: float, clearance: float,
+    contact_ratio: float, contact_stiffness: float,
+) -> tuple[float, float, float]:
+    """Oil-film force on one journal in newtons, and its eccentricity ratio.
+
+    The dimensional form multiplies model.md's σ·f out so that ω never divides:
+    σ ρ = μ R L³/(4C²) · |(ω x − 2Ẏ/C, ω y + 2Ẋ/C)|, which is exact for ω > 0 and
+    gives the pure squeeze film at ω = 0.
+
+    Beyond the eccentricity ratio `contact_ratio` (journal near the shell) the film force
+    is evaluated at that ratio, on the same ray, and a radial contact spring
+    `contact_stiffness` (N/m) pushes the journal back: finite forces for any state.
+
+    Args:
+        film_coefficient: μ R L³ / (4 C²) in N·s.
+        clearance: C in metres.
+
+    Returns:
+        (Fx, Fy, ε) with ε the eccentricity ratio of the journal as given.
+    """
+    x = pos_x / clearance
+    y = pos_y / clearance
+    ecc = math.sqrt(x * x + y * y)
+    xf = x
+    yf = y
+    extra_x = 0.0
+    extra_y = 0.0
+    if ecc > contact_ratio:
+        scale = contact_ratio / ecc
+        xf = x * scale
+        yf = y * scale
+        push = contact_stiffness * (ecc - contact_ratio) * clearance / ecc
+        extra_x = -push * x
+        extra_y = -push * y
+    w_x = omega * xf - 2.0 * vel_y / clearance
+    w_y = omega * yf + 2.0 * vel_x / clearance
+    rho = math.sqrt(w_x * w_x + w_y * w_y)
+    if rho == 0.0:
+        return extra_x, extra_y, ecc
+    gx, gy = short_bearing_force_nd(xf, yf, w_x, w_y)
+    return film_coefficient * rho * gx + extra_x, film_coefficient * rho * gy + extra_y, ecc
+
+
+@njit(cache=True)
+def rub_force(
+    pos_x: float, pos_y: float, clearance: float, stiffness: float, friction: float,
+) -> tuple[float, float]:
+    """Rub-impact force (N) on a disk against its stator (paper Eq. 3–4).
+
+    Zero inside the clearance; beyond it a normal force Kc (r − δ) and a Coulomb
+    friction force f·F_N opposing the surface velocity of the counter-clockwise shaft.
+    """
+    r = math.sqrt(pos_x * pos_x + pos_y * pos_y)
+    if r <= clearance:
+        return 0.0, 0.0
+    k = stiffness * (1.0 - clearance / r)
+    return -k * (pos_x - friction * pos_y), -k * (friction * pos_x + pos_y)
+
+
+@njit(cache=True)
+def unbalance_force(
+    mass_eccentricity: float, theta: float, omega: float, omega_dot: float,
+) -> tuple[float, float]:
+    """Unbalance force (N) of a disk with m·b = `mass_eccentricity` (kg·m) at angle θ + φ."""
+    c = math.cos(theta)
+    s = math.sin(theta)
+    w2 = omega * omega
+    return (mass_eccentricity * (w2 * c + omega_dot * s),
+            mass_eccentricity * (w2 * s - omega_dot * c))

@@ -1,0 +1,193 @@
+"""Compiled time integration of the rig model.
+
+Two steppers over the one right-hand side `model.rhs`:
+
+- `integrate_samples`: Dormand–Prince 5(4) with step-size control and 4th-order dense
+  output, sampling the state on a fixed grid (the probe sample rate). Steps are as long as
+  accuracy allows — longer than a sample where the motion is smooth, much shorter at rub
+  impacts and journal-to-shell contact — so the live node is fast and still accurate.
+- `rk4_revolutions`: classical fixed-step RK4 with a whole number of steps per revolution
+  at constant speed, as in the paper (its nondimensional time step is 2π/steps); it lands
+  exactly on the once-per-revolution Poincaré section.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .model import N_STATE, P_CLEARANCE, THETA, rhs, speed_at
+
+# Dormand–Prince 5(4) tableau (Dormand & Prince 1980; dense output of Hairer, Nørsett & Wanner).
+A21 = 1.0 / 5.0
+A31, A32 = 3.0 / 40.0, 9.0 / 40.0
+A41, A42, A43 = 44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0
+A51, A52, A53, A54 = 19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0
+A61, A62, A63, A64, A65 = 9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0
+B1, B3, B4, B5, B6 = 35.0 / 384.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0
+E1, E3, E4, E5, E6, E7 = (71.0 / 57600.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0,
+                          22.0 / 525.0, -1.0 / 40.0)
+D1, D3, D4, D5, D6, D7 = (-12715105075.0 / 11282082432.0, 87487479700.0 / 32700410799.0,
+                          -10690763975.0 / 1880347072.0, 701980252875.0 / 199316789632.0,
+                          -1453857185.0 / 822651844.0, 69997945.0 / 29380423.0)
+
+MIN_STEP_S = 1e-10
+VELOCITY_SCALE_MIN_RAD_S = 50.0
+
+STAT_STEPS = 0
+STAT_REJECTED = 1
+STAT_FORCED = 2  # steps accepted at the minimum step size without meeting the tolerance
+
+
+@njit(cache=True)
+def _error_norm(y0: np.ndarray, y1: np.ndarray, err: np.ndarray, clearance: float, omega: float,
+                tolerance: float) -> float:
+    """RMS of the local error scaled by tolerance·(C + |x|) for positions, ·C·ω for velocities."""
+    velocity_scale = clearance * max(omega, VELOCITY_SCALE_MIN_RAD_S)
+    total = 0.0
+    for i in range(16):
+        base = clearance if i < 8 else velocity_scale
+        scale = tolerance * (base + max(abs(y0[i]), abs(y1[i])))
+        total += (err[i] / scale) ** 2
+    total += (err[THETA] / (tolerance * 1.0)) ** 2
+    return math.sqrt(total / 17.0)
+
+
+@njit(cache=True)
+def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples: int,
+                      p: np.ndarray, h: float, tolerance: float, max_step: float,
+                      out: np.ndarray, stats: np.ndarray) -> float:
+    """Integrate from t0, writing the state at t0 + k·sample_dt, k = 0 … n_samples−1, into out.
+
+    On return `state` holds the state at t0 + n_samples·sample_dt (the first sample of the
+    next block). The step size h carries over between calls; the next one is returned.
+    `stats` accumulates step counts (STAT_* slots).
+    """
+    n = N_STATE
+    k1 = np.empty(n); k2 = np.empty(n); k3 = np.empty(n); k4 = np.empty(n)
+    k5 = np.empty(n); k6 = np.empty(n); k7 = np.empty(n)
+    y1 = np.empty(n); tmp = np.empty(n); err = np.empty(n)
+    clearance = p[P_CLEARANCE]
+    t = t0
+    t_end = t0 + n_samples * sample_dt
+    next_sample = 0
+    rhs(t, state, p, k1)
+    while True:
+        while next_sample < n_samples and t0 + next_sample * sample_dt <= t + 1e-15:
+            out[next_sample, :] = state
+            next_sample += 1
+        if t >= t_end - 1e-15:
+            break
+        h = min(h, max_step, t_end - t)
+        while True:
+            for i in range(n):
+                tmp[i] = state[i] + h * A21 * k1[i]
+            rhs(t + 0.2 * h, tmp, p, k2)
+            for i in range(n):
+                tmp[i] = state[i] + h * (A31 * k1[i] + A32 * k2[i])
+            rhs(t + 0.3 * h, tmp, p, k3)
+            for i in range(n):
+                tmp[i] = state[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i])
+            rhs(t + 0.8 * h, tmp, p, k4)
+            for i in range(n):
+                tmp[i] = state[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i])
+            rhs(t + (8.0 / 9.0) * h, tmp, p, k5)
+            for i in range(n):
+                tmp[i] = state[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i]
+                                         + A65 * k5[i])
+            rhs(t + h, tmp, p, k6)
+            finite = True
+            for i in range(n):
+                y1[i] = state[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i])
+                if not math.isfinite(y1[i]):
+                    finite = False
+            if finite:
+                rhs(t + h, y1, p, k7)
+                for i in range(n):
+                    err[i] = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i]
+                                  + E7 * k7[i])
+                omega, _ = speed_at(t, p)
+                error = _error_norm(state, y1, err, clearance, omega, tolerance)
+            else:
+                error = math.inf
+            if error <= 1.0 or (h <= MIN_STEP_S and finite):
+                if error > 1.0:
+                    stats[STAT_FORCED] += 1
+                break
+            stats[STAT_REJECTED] += 1
+            if not finite and h <= MIN_STEP_S:
+                raise FloatingPointError("non-finite state at the minimum step size")
+            if finite:
+                h = max(MIN_STEP_S, h * max(0.1, 0.9 * error ** -0.2))
+            else:
+                h = max(MIN_STEP_S, 0.1 * h)
+        # Dense output for the samples inside (t, t + h].
+        t_new = t + h
+        while next_sample < n_samples and t0 + next_sample * sample_dt <= t_new + 1e-15:
+            theta = (t0 + next_sample * sample_dt - t) / h
+            theta1 = 1.0 - theta
+            for i in range(n):
+                ydiff = y1[i] - state[i]
+                bspl = h * k1[i] - ydiff
+                r5 = h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i])
+                out[next_sample, i] = state[i] + theta * (ydiff + theta1 * (
+                    bspl + theta * (ydiff - h * k7[i] - bspl + theta1 * r5)))
+            next_sample += 1
+        t = t_new
+        for i in range(n):
+            state[i] = y1[i]
+            k1[i] = k7[i]
+        stats[STAT_STEPS] += 1
+        if error > 0.0:
+            h = h * min(5.0, max(0.2, 0.9 * error ** -0.2))
+        else:
+            h = h * 5.0
+    return h
+
+
+@njit(cache=True)
+def rk4_step(t: float, state: np.ndarray, h: float, p: np.ndarray, k1: np.ndarray, k2: np.ndarray,
+             k3: np.ndarray, k4: np.ndarray, tmp: np.ndarray) -> None:
+    """One classical RK4 step of length h, in place."""
+    n = state.shape[0]
+    rhs(t, state, p, k1)
+    for i in range(n):
+        tmp[i] = state[i] + 0.5 * h * k1[i]
+    rhs(t + 0.5 * h, tmp, p, k2)
+    for i in range(n):
+        tmp[i] = state[i] + 0.5 * h * k2[i]
+    rhs(t + 0.5 * h, tmp, p, k3)
+    for i in range(n):
+        tmp[i] = state[i] + h * k3[i]
+    rhs(t + h, tmp, p, k4)
+    for i in range(n):
+        state[i] += h * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) / 6.0
+
+
+@njit(cache=True)
+def rk4_revolutions(state: np.ndarray, p: np.ndarray, omega: float, n_revolutions: int,
+                    steps_per_revolution: int, poincare: np.ndarray, history: np.ndarray,
+                    history_every: int) -> None:
+    """Integrate whole revolutions at constant speed ω with fixed-step RK4.
+
+    Writes the state at the end of each revolution into `poincare` (n_revolutions, 17) and,
+    when `history` has rows, every `history_every`-th step into it (a time series for
+    orbits and spectra). The speed profile in p must be constant at ω.
+    """
+    k1 = np.empty(N_STATE); k2 = np.empty(N_STATE); k3 = np.empty(N_STATE)
+    k4 = np.empty(N_STATE); tmp = np.empty(N_STATE)
+    h = 2.0 * math.pi / (omega * steps_per_revolution)
+    t = 0.0
+    row = 0
+    step = 0
+    for rev in range(n_revolutions):
+        for _ in range(steps_per_revolution):
+            rk4_step(t, state, h, p, k1, k2, k3, k4, tmp)
+            step += 1
+            t = step * h
+            if history.shape[0] > 0 and step % history_every == 0 and row < history.shape[0]:
+                history[row, :] = state
+                row += 1
+        poincare[rev, :] = state
