@@ -9,7 +9,7 @@ their encapsulation header, which is what rosbag2 stores) and written as they ar
 
 Timestamps (sim time, so `ros2 bag play` paces the bag as the rig ran): the last `/clock`
 value once one was received; until then the last sample time of the latest probe block; if
-neither shows up within the first 2 s, wall time for the whole bag. Messages received before
+neither shows up within 2 s of the first message, wall time for the whole bag. Messages received before
 the source is known are held and stamped with its first value. The source is written to
 metadata.yaml's custom_data as `rotor_monitoring.stamps` (clock / probes / wall).
 
@@ -63,14 +63,18 @@ SUBSCRIPTION_DEPTH = 100
 
 
 class StampClock:
-    """Chooses each message's bag timestamp (module docstring: /clock, probes, wall)."""
+    """Chooses each message's bag timestamp (module docstring: /clock, probes, wall).
+
+    The grace period for a sim-time source starts with the first message asked about.
+    """
 
     def __init__(self, grace_s: float = GRACE_S,
                  wall_ns: Callable[[], int] = time.time_ns) -> None:
         self.source: str | None = None
         self._sim_ns: int | None = None
         self._wall_ns = wall_ns
-        self._deadline = wall_ns() + int(grace_s * 1e9)
+        self._grace_ns = int(grace_s * 1e9)
+        self._first_ns: int | None = None
 
     def observe_clock(self, stamp_ns: int) -> None:
         """A /clock message arrived."""
@@ -84,8 +88,12 @@ class StampClock:
 
     def stamp(self) -> int | None:
         """The timestamp for a message arriving now; None while the source is undecided."""
-        if self.source is None and self._wall_ns() >= self._deadline:
-            self.source = "wall"
+        if self.source is None:
+            now = self._wall_ns()
+            if self._first_ns is None:
+                self._first_ns = now
+            if now - self._first_ns >= self._grace_ns:
+                self.source = "wall"
         if self.source == "wall":
             return self._wall_ns()
         return self._sim_ns
@@ -164,7 +172,7 @@ class Recorder(Node):
                     else:
                         self.get_logger().error(
                             f"not recording {topic}: type {types[0]} is not a standard type")
-        if self._pending and self.clock.stamp() is not None:
+        if self._pending and self.clock.stamp() is not None:  # source decided (or grace over)
             self._release()
 
     def _on_message(self, topic: str, data: bytes) -> None:
