@@ -1,0 +1,7 @@
+"""Online condition monitoring of the rotor rig: a ROS-free signal chain and thin adapters.
+
+    buffer → keyphasor → order_tracking → spectrum → features → classifier → pipeline
+
+`pipeline.DiagnosticsPipeline` is the entry point shared by the `diagnostics` node, `replay`
+and `evaluate`.
+"""
