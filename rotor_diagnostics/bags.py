@@ -451,7 +451,7 @@ class _McapSalvage:
         with path.open("rb") as f:
             if f.read(8) != MCAP_MAGIC:
                 raise BagUnreadable(path, f"not an MCAP file ({why})")
-        log.warning("%s: %s; reading its records one by one.", path, why)
+        log.info("%s: %s; reading its records one by one.", path, why)
         self.schemas: dict[int, str] = {}
         self.channels: dict[int, BagTopic] = {}
         self.damage: str | None = None
@@ -567,7 +567,7 @@ class _SqliteSalvage:
             raise BagUnreadable(path, f"{exc} (rosbags: {why})") from exc
         self._topics = {tid: BagTopic(name, mtype, _parse_qos_text(qos or ""), None)
                         for tid, name, mtype, qos in rows}
-        log.warning("%s: %s; reading its rows one by one.", path, why)
+        log.info("%s: %s; reading its rows one by one.", path, why)
 
     def topics(self) -> dict[str, BagTopic]:
         return {t.name: t for t in self._topics.values()}

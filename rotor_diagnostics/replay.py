@@ -33,10 +33,10 @@ from typing import Any, Protocol, TextIO
 
 from rotor_diagnostics.bag_errors import BagDamaged, BagError
 from rotor_diagnostics.bags import CLOCK_TOPIC, PROBES_TOPIC, BagReader, decode_probe_block
-from rotor_diagnostics.levels import Level
 from rotor_rig_sim.probe_layout import ProbeBlock
 
 REPORT_FORMATS = (".json", ".csv")
+LEVEL_NAMES = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}  # diagnostic_msgs/DiagnosticStatus
 LINGER_S = 0.5
 
 
@@ -117,10 +117,7 @@ class ReplayResult:
 def level_name(level: Any) -> str:
     """A status level (int, Level, or the 1-byte `bytes` of DiagnosticStatus) by name."""
     value = level[0] if isinstance(level, (bytes, bytearray)) else int(level)
-    try:
-        return Level(value).name
-    except ValueError:
-        return str(value)
+    return LEVEL_NAMES.get(value, str(value))
 
 
 def firing(statuses: Iterable[Any]) -> list[Evidence]:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import shutil
 import sqlite3
 from pathlib import Path
@@ -70,6 +71,33 @@ def assert_same_block(a: ProbeBlock, b: ProbeBlock) -> None:
 
 def storage_file(bag: Path) -> Path:
     return next(p for p in bag.iterdir() if p.suffix in (".mcap", ".db3"))
+
+
+def sqlite_pages(db3: Path, name: str, pagetype: str) -> list[int]:
+    """Page numbers (1-based) of one table's or index's b-tree pages of a type."""
+    db = sqlite3.connect(f"file:{db3}?mode=ro", uri=True)
+    try:
+        return [r[0] for r in db.execute(
+            "SELECT pageno FROM dbstat WHERE name = ? AND pagetype = ? ORDER BY pageno",
+            (name, pagetype))]
+    finally:
+        db.close()
+
+
+def damage_sqlite(db3: Path, fraction: float, index_too: bool = False) -> None:
+    """Zero the messages-table leaf page `fraction` of the way through the rows; with
+    `index_too` garble the timestamp index's root page as well (rosbags then cannot open it)."""
+    page = 4096
+    leaves = sqlite_pages(db3, "messages", "leaf")
+    bad = leaves[int(len(leaves) * fraction)]
+    index_root = sqlite_pages(db3, "timestamp_idx", "leaf")[:1] + \
+        sqlite_pages(db3, "timestamp_idx", "internal")[:1]
+    data = bytearray(db3.read_bytes())
+    data[(bad - 1) * page:bad * page] = bytes(page)
+    if index_too:
+        root = min(index_root)
+        data[(root - 1) * page:root * page] = b"\x5a" * page
+    db3.write_bytes(bytes(data))
 
 
 # ------------------------------------------------------------------ round trip, metadata
@@ -350,19 +378,13 @@ def intact_db3(tmp_path_factory: pytest.TempPathFactory) -> Path:
 @pytest.mark.parametrize("index_too", [False, True])
 def test_corrupt_sqlite_reads_up_to_the_damage(tmp_path: Path, intact_db3: Path, index_too: bool,
                                                keep_metadata: bool) -> None:
-    """A zeroed page among the message data; with `index_too` the timestamp index's root
+    """A zeroed page of message rows half-way; with `index_too` the timestamp index's root
     page is garbled as well, so rosbags cannot open the file and rows are read by id."""
-    data = bytearray(storage_file(intact_db3).read_bytes())
-    page = 4096
-    start = (len(data) // page // 2) * page
-    data[start:start + page] = bytes(page)
-    if index_too:
-        data[6 * page:7 * page] = b"\x5a" * page  # page 7: root of timestamp_idx
     bag = tmp_path / "bad"
-    bag.mkdir()
-    (bag / "bag.db3").write_bytes(bytes(data))
-    if keep_metadata:
-        shutil.copy(intact_db3 / "metadata.yaml", bag)
+    shutil.copytree(intact_db3, bag)
+    damage_sqlite(storage_file(bag), 0.5, index_too)
+    if not keep_metadata:
+        (bag / "metadata.yaml").unlink()
     got = []
     with pytest.raises(BagDamaged, match="bag is damaged, reading stopped after") as caught:
         for block in read_probe_blocks(bag):
@@ -376,11 +398,15 @@ def test_corrupt_sqlite_reads_up_to_the_damage(tmp_path: Path, intact_db3: Path,
 
 def test_sqlite_with_broken_index_only_loses_nothing(tmp_path: Path, intact_db3: Path,
                                                      caplog: pytest.LogCaptureFixture) -> None:
-    data = bytearray(storage_file(intact_db3).read_bytes())
-    data[6 * 4096:7 * 4096] = b"\x5a" * 4096
     bag = tmp_path / "bad"
-    bag.mkdir()
-    (bag / "bag.db3").write_bytes(bytes(data))
+    shutil.copytree(intact_db3, bag)
+    db3 = storage_file(bag)
+    root = min(sqlite_pages(db3, "timestamp_idx", "internal") +
+               sqlite_pages(db3, "timestamp_idx", "leaf"))
+    data = bytearray(db3.read_bytes())
+    data[(root - 1) * 4096:root * 4096] = b"\x5a" * 4096
+    db3.write_bytes(bytes(data))
+    caplog.set_level(logging.INFO, "rotor_diagnostics.bags")
     assert len(list(read_probe_blocks(bag))) == 150
     assert "reading its rows one by one" in caplog.text
 

@@ -7,6 +7,7 @@ import array
 import csv
 import json
 import os
+import re
 import signal
 import subprocess
 import sys
@@ -40,7 +41,7 @@ from rotor_diagnostics.bags import (
 from rotor_diagnostics.record import StampClock
 from rotor_diagnostics.replay import Progress, ReplayResult, main as replay_main, run_offline
 from rotor_rig_sim.probe_layout import ProbeBlock, encode
-from test_bags import make_block, ros2_record_bag, storage_file
+from test_bags import damage_sqlite, make_block, ros2_record_bag, storage_file
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -324,6 +325,59 @@ def test_replay_cli_damaged_bag(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
     assert "normal -> oil_whirl" in out
     assert err.count("\n") == 1 and err.startswith("replay: ") and "damaged" in err
     assert json.loads(report.read_text())["stopped"].endswith("the file was cut short")
+
+
+# ------------------------------------------------------------------ replay, real pipeline
+
+
+def whirl_bag(path: Path, storage: str = "mcap", seconds: float = 4.0) -> Path:
+    """A synthetic 3000 r/min run with a 0.46X forward whirl at every plane."""
+    from rotor_diagnostics.synthetic import Component, PlaneMotion, SyntheticRig
+    motion = PlaneMotion((Component(order=1, forward_um=30.0),
+                          Component(order=0.46, forward_um=40.0)))
+    rig = SyntheticRig(planes={s: motion for s in ("bearing_a", "disk_b", "disk_c", "bearing_d")})
+    with BagWriter(path, storage) as writer:
+        for block in rig.blocks(seconds):
+            writer.write_probe_block(block)
+    return path
+
+
+def test_replay_cli_reports_the_pipeline_timeline(tmp_path: Path) -> None:
+    bag = whirl_bag(tmp_path / "whirl")
+    report = tmp_path / "timeline.json"
+    out = run_replay(str(bag), "--report", str(report))
+    assert out.returncode == 0, out.stderr
+    assert "Traceback" not in out.stderr
+    assert "start -> normal" in out.stdout and "normal -> oil_whirl" in out.stdout
+    assert "oil whirl [WARN]" in out.stdout
+    saved = json.loads(report.read_text())
+    assert [c["condition"] for c in saved["changes"]] == ["normal", "oil_whirl"]
+    whirl = saved["changes"][1]
+    assert 1.0 < whirl["time_s"] < 3.0
+    assert {e["check"] for e in whirl["evidence"]} >= {"oil whirl"}
+    assert all(e["values"] for e in whirl["evidence"])
+    assert saved["stopped"] is None and saved["blocks"] == 200
+    csv_report = tmp_path / "timeline.csv"
+    assert run_replay(str(bag), "--report", str(csv_report), "--from", "1.0").returncode == 0
+    rows = list(csv.DictReader(csv_report.open()))
+    assert rows[0]["condition"] == "normal" and rows[-1]["condition"] == "oil_whirl"
+
+
+def test_replay_cli_damaged_sqlite_bag_with_pipeline(tmp_path: Path) -> None:
+    bag = whirl_bag(tmp_path / "whirl", "sqlite3")
+    damage_sqlite(storage_file(bag), 0.75)  # rows from ~3 s on are lost
+    out = run_replay(str(bag))
+    assert out.returncode == 2
+    assert "Traceback" not in out.stderr and out.stderr.count("\n") == 1
+    assert "bag is damaged, reading stopped after" in out.stderr
+    assert "normal -> oil_whirl" in out.stdout
+    stopped_at = float(re.search(r"probe blocks up to sim time ([0-9.]+) s", out.stderr)[1])
+    assert 2.5 < stopped_at < 3.3
+
+
+def test_replay_cli_bad_report_name(tmp_path: Path) -> None:
+    out = run_replay(str(tmp_path), "--report", str(tmp_path / "t.txt"))
+    assert out.returncode == 2 and "use a .json or .csv file name" in out.stderr
 
 
 # ------------------------------------------------------------------ replay --publish
