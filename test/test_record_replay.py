@@ -29,6 +29,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, String
 
+from rotor_diagnostics.bag_errors import BagDamaged
 from rotor_diagnostics.bags import (
     TYPESTORE,
     BagReader,
@@ -190,6 +191,33 @@ def test_record_stamps_with_clock_sqlite_and_sigterm(
         clocks = list(reader.messages(["/clock"]))
     assert len(states) == 5 and len(clocks) == 1
     assert {m.stamp_ns for m in states + clocks} == {50_250_000_000}
+
+
+@pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
+def test_killed_recorder_leaves_a_readable_prefix(
+        tmp_path: Path, node: Node, spawn_process: Callable[..., subprocess.Popen],
+        storage: str) -> None:
+    """SIGKILL (no clean stop): what was flushed reads back, then BagDamaged or the end."""
+    bag = tmp_path / "killed"
+    proc = spawn_process(["-m", "rotor_diagnostics.record", "-o", str(bag), "-s", storage,
+                          "rotor/probes"])
+    probes = node.create_publisher(Float64MultiArray, "rotor/probes", qos_profile_sensor_data)
+    wait_for(lambda: probes.get_subscription_count() > 0, 20.0, "the recorder to subscribe")
+    time.sleep(1.5)
+    for i in range(150):  # 2.4 MB: several 1 MiB MCAP chunks
+        probes.publish(ros_block(make_block(i)))
+        time.sleep(0.005)
+    time.sleep(2.5)  # the recorder flushes once a second
+    assert interrupt(proc, signal.SIGKILL) == -signal.SIGKILL
+    assert not (bag / "metadata.yaml").exists()
+    got: list[ProbeBlock] = []
+    try:
+        got.extend(read_probe_blocks(bag))
+    except BagDamaged as exc:
+        assert "bag is damaged, reading stopped after" in str(exc)
+    assert len(got) >= 60
+    for i, block in enumerate(got):
+        np.testing.assert_array_equal(block.displacement_um, make_block(i).displacement_um)
 
 
 def test_record_refuses_existing_output(tmp_path: Path) -> None:
