@@ -22,7 +22,6 @@ intact, then `BagDamaged` says where reading stopped. Errors live in `bag_errors
 from __future__ import annotations
 
 import logging
-import mmap
 import re
 import sqlite3
 import struct
@@ -475,36 +474,42 @@ class _McapSalvage:
     def _records(self, want: set[str]) -> Iterator[tuple[str, int, bytes]]:
         with self.path.open("rb") as f:
             size = f.seek(0, 2)
-            with mmap.mmap(f.fileno(), 0, access=mmap.ACCESS_READ) as mm:
-                buf = memoryview(mm)
-                try:
-                    yield from self._walk(buf, 8, size, want, top=True)
-                finally:
-                    buf.release()
+            pos = f.seek(8)
+            while True:
+                if pos == size:
+                    raise _Damage(f"file ends at byte {size} without the MCAP footer "
+                                  "(the recording was not closed)")
+                head = f.read(9)
+                if len(head) < 9:
+                    raise _Damage(f"file ends inside a record header at byte {pos}")
+                op, length = head[0], int.from_bytes(head[1:], "little")
+                if pos + 9 + length > size:
+                    raise _Damage(f"record at byte {pos} runs past the end of the file "
+                                  f"({size} bytes): the file was cut short")
+                if op in (0x02, 0x0F):  # footer / data end: the data section is complete
+                    break
+                if op in (0x03, 0x04, 0x05, 0x06):
+                    try:
+                        yield from self._record(op, memoryview(f.read(length)), want, top=True)
+                    except _Corrupt as exc:
+                        raise _Damage(f"corrupt record at byte {pos} of the file: {exc}") from None
+                else:
+                    f.seek(length, 1)
+                pos += 9 + length
         self._scanned = True
 
-    def _walk(self, buf: memoryview, pos: int, end: int, want: set[str],
-              top: bool) -> Iterator[tuple[str, int, bytes]]:
-        where = "file" if top else "chunk"
+    def _walk(self, buf: memoryview, want: set[str]) -> Iterator[tuple[str, int, bytes]]:
+        """The records inside one decompressed chunk."""
+        pos, end = 0, len(buf)
         while pos < end:
             if pos + 9 > end:
-                raise _Damage(f"{where} ends inside a record header at byte {pos}")
+                raise _Corrupt(f"chunk ends inside a record header at byte {pos}")
             op = buf[pos]
             length = int.from_bytes(buf[pos + 1:pos + 9], "little")
-            body_end = pos + 9 + length
-            if body_end > end:
-                raise _Damage(f"record at byte {pos} of the {where} runs past its end "
-                              f"({end} bytes): the {where} was cut short")
-            if top and op in (0x02, 0x0F):  # footer / data end: the data section is complete
-                return
-            try:
-                yield from self._record(op, buf[pos + 9:body_end], want, top)
-            except _Corrupt as exc:
-                raise _Damage(f"corrupt record at byte {pos} of the {where}: {exc}") from None
-            pos = body_end
-        if top:
-            raise _Damage(f"file ends at byte {end} without the MCAP footer "
-                          "(the recording was not closed)")
+            if pos + 9 + length > end:
+                raise _Corrupt(f"record at byte {pos} of the chunk runs past its end ({end} bytes)")
+            yield from self._record(op, buf[pos + 9:pos + 9 + length], want, top=False)
+            pos += 9 + length
 
     def _record(self, op: int, body: memoryview, want: set[str],
                 top: bool) -> Iterator[tuple[str, int, bytes]]:
@@ -532,7 +537,7 @@ class _McapSalvage:
             raw = self._decompress(bytes(cur.take(cur.uint(8))), compression, size)
             if crc and zlib.crc32(raw) != crc:
                 raise _Corrupt("chunk checksum mismatch")
-            yield from self._walk(memoryview(raw), 0, len(raw), want, top=False)
+            yield from self._walk(memoryview(raw), want)
 
     @staticmethod
     def _decompress(data: bytes, compression: str, size: int) -> bytes:

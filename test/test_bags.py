@@ -329,7 +329,11 @@ def test_mcap_cut_at_a_record_boundary_says_no_footer(tmp_path: Path, intact_mca
     assert len(got) == 150
 
 
-def test_corrupt_mcap_record_stops_there(tmp_path: Path, intact_mcap: Path) -> None:
+@pytest.mark.parametrize("cut_footer", [False, True])
+def test_corrupt_mcap_record_stops_there(tmp_path: Path, intact_mcap: Path,
+                                         cut_footer: bool) -> None:
+    """A garbled message length in the middle chunk; with `cut_footer` the file is also cut
+    short, so it is read record by record (rosbags cannot open it)."""
     bag = tmp_path / "bad"
     shutil.copytree(intact_mcap, bag)
     path = storage_file(bag)
@@ -341,7 +345,7 @@ def test_corrupt_mcap_record_stops_there(tmp_path: Path, intact_mcap: Path) -> N
     for _ in range(75):  # the 75th probe message record, in the middle chunk
         at = data.index(header, at + 1)
     data[at + 1:at + 9] = b"\xff" * 8  # its length now runs far past the chunk
-    path.write_bytes(bytes(data))
+    path.write_bytes(bytes(data[:-3000] if cut_footer else data))
     got = []
     with pytest.raises(BagDamaged, match="bag is damaged") as caught:
         got.extend(read_probe_blocks(bag))
