@@ -193,6 +193,29 @@ def test_record_stamps_with_clock_sqlite_and_sigterm(
     assert {m.stamp_ns for m in states + clocks} == {50_250_000_000}
 
 
+def test_record_in_a_namespace_stores_qualified_names(
+        tmp_path: Path, node: Node, spawn_process: Callable[..., subprocess.Popen]) -> None:
+    bag = tmp_path / "ns"
+    proc = spawn_process(["-m", "rotor_diagnostics.record", "-o", str(bag),
+                          "--ros-args", "-r", "__ns:=/rig2"])
+    probes = node.create_publisher(Float64MultiArray, "/rig2/rotor/probes",
+                                   qos_profile_sensor_data)
+    diagnostics = node.create_publisher(DiagnosticArray, "/diagnostics", 10)
+    wait_for(lambda: probes.get_subscription_count() > 0 and
+             diagnostics.get_subscription_count() > 0, 20.0, "the recorder to subscribe")
+    time.sleep(1.5)
+    for i in range(10):
+        probes.publish(ros_block(make_block(i)))
+        time.sleep(0.01)
+    diagnostics.publish(DiagnosticArray())
+    time.sleep(1.0)
+    assert interrupt(proc) == 0
+    with BagReader(bag) as reader:
+        assert {n: t.count for n, t in reader.topics.items()} == {
+            "/rig2/rotor/probes": 10, "/diagnostics": 1}
+    assert len(list(read_probe_blocks(bag))) == 10  # the relative name finds /rig2/...
+
+
 @pytest.mark.parametrize("storage", ["mcap", "sqlite3"])
 def test_killed_recorder_leaves_a_readable_prefix(
         tmp_path: Path, node: Node, spawn_process: Callable[..., subprocess.Popen],
