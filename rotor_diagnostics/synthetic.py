@@ -33,10 +33,23 @@ class Component:
     reverse_um: float = 0.0
     forward_phase_deg: float = 0.0
     reverse_phase_deg: float = 0.0
+    resonance_hz: float | None = None
+    damping_ratio: float = 0.05
 
     def __post_init__(self) -> None:
         if (self.order is None) == (self.frequency_hz is None):
             raise ValueError("Component needs exactly one of order or frequency_hz")
+        if self.resonance_hz is not None and self.order is None:
+            raise ValueError("a resonance shapes an order component only")
+
+    def response(self, speed_rpm: np.ndarray) -> np.ndarray:
+        """Complex gain of the forward circle: 1, or the unbalance response of a single-degree-
+        of-freedom resonance, r²/(1 − r² + 2jζr) with r = order·speed/resonance, whose lag
+        grows through 90° at the resonance."""
+        if self.resonance_hz is None:
+            return np.ones_like(speed_rpm, dtype=complex)
+        r = self.order * speed_rpm / 60.0 / self.resonance_hz
+        return r ** 2 / (1.0 - r ** 2 + 2j * self.damping_ratio * r)
 
 
 @dataclass(frozen=True)
@@ -102,17 +115,24 @@ class SyntheticRig:
             disp = rng.normal(0.0, self.noise_um, (8, t.shape[0])) if self.noise_um > 0 \
                 else np.zeros((8, t.shape[0]))
             for station, motion in self.planes.items():
-                z = self._plane(motion, t, theta)
+                z = self._plane(motion, t, theta, speed)
                 row = 2 * STATIONS.index(station)
                 disp[row] += z.real
                 disp[row + 1] += z.imag
             yield ProbeBlock(time_s=t, displacement_um=disp, keyphasor=key)
 
+    def record(self, duration_s: float) -> ProbeBlock:
+        """The whole stream over [0, duration_s) as one block."""
+        blocks = list(self.blocks(duration_s))
+        return ProbeBlock(time_s=np.concatenate([b.time_s for b in blocks]),
+                          displacement_um=np.hstack([b.displacement_um for b in blocks]),
+                          keyphasor=np.concatenate([b.keyphasor for b in blocks]))
+
     @staticmethod
-    def _plane(motion: PlaneMotion, t: np.ndarray, theta: np.ndarray) -> np.ndarray:
+    def _plane(motion: PlaneMotion, t: np.ndarray, theta: np.ndarray, speed_rpm: np.ndarray) -> np.ndarray:
         z = np.full(t.shape[0], motion.dc_x_um + 1j * motion.dc_y_um, dtype=complex)
         for c in motion.components:
             phase = c.order * theta if c.order is not None else 2.0 * np.pi * c.frequency_hz * t
-            z += c.forward_um * np.exp(1j * (phase + np.radians(c.forward_phase_deg)))
+            z += c.forward_um * c.response(speed_rpm) * np.exp(1j * (phase + np.radians(c.forward_phase_deg)))
             z += c.reverse_um * np.exp(1j * (-phase + np.radians(c.reverse_phase_deg)))
         return z

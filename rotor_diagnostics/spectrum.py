@@ -1,0 +1,193 @@
+"""Full spectrum of a probe plane: FFT of z = x + j·y, in Hz or in orders.
+
+Positive frequencies are forward whirl (the direction of rotation, +x towards +y), negative
+frequencies reverse whirl. A plane's motion is a sum of circles: z = Σ c_k·exp(j·2π·f_k·t).
+
+**Amplitude convention.** Every `amplitude_um` is the *radius* of one circular component,
+i.e. half the peak-to-peak of that circle (zero-to-peak). A pure forward circular whirl of
+radius A shows A at +f and nothing at −f; an ellipse with semi-axes a ≥ b splits into a
+forward line (a+b)/2 and a reverse line (a−b)/2; a straight line orbit of half-length a gives
+a/2 at both. The periodic Hann window is amplitude-corrected (divided by Σw), so an on-bin
+line reads exactly; an off-bin line is read by the energy of its main lobe (`line`), which
+is exact to 0.1 % anywhere between bins. Phase of an on-bin coefficient is the angle of that
+circle's vector at the first sample (in orders: at the keyphasor), from +x towards +y.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+HZ = "Hz"
+ORDER = "order"
+_HANN_ENBW_BINS = 1.5
+
+
+@dataclass(frozen=True)
+class Line:
+    """One spectral line, refined between bins.
+
+    Attributes:
+        frequency: in the spectrum's unit (Hz or order); negative = reverse.
+        amplitude_um: radius of the circular component (energy of the main lobe).
+        peak_bin_um: amplitude of the highest bin alone.
+    """
+
+    frequency: float
+    amplitude_um: float
+    peak_bin_um: float
+
+
+@dataclass(frozen=True)
+class FullSpectrum:
+    """Amplitude-corrected full spectrum.
+
+    Attributes:
+        frequency: bin frequencies, ascending, in `unit` (Hz or order), negative = reverse.
+        coefficients: complex c_k, |c_k| = radius (µm) of an on-bin circular component.
+        resolution: bin spacing in `unit`.
+        unit: `"Hz"` or `"order"`.
+    """
+
+    frequency: np.ndarray
+    coefficients: np.ndarray
+    resolution: float
+    unit: str
+
+    @property
+    def amplitude_um(self) -> np.ndarray:
+        return np.abs(self.coefficients)
+
+    def index(self, frequency: float) -> int:
+        """Index of the bin nearest `frequency`."""
+        i = int(np.searchsorted(self.frequency, frequency))
+        i = min(max(i, 1), self.frequency.shape[0] - 1)
+        return i if abs(self.frequency[i] - frequency) <= abs(self.frequency[i - 1] - frequency) else i - 1
+
+    def coefficient(self, frequency: float) -> complex:
+        """Complex coefficient of the bin nearest `frequency` (exact for on-bin lines)."""
+        return complex(self.coefficients[self.index(frequency)])
+
+    def noise_floor_um(self) -> float:
+        """Median bin amplitude: a robust noise floor, since lines occupy few bins."""
+        return float(np.median(self.amplitude_um))
+
+    def line(self, low: float, high: float) -> Line | None:
+        """Strongest local maximum with frequency in [low, high], refined; None if none."""
+        amp = self.amplitude_um
+        peaks = np.zeros(amp.shape[0], dtype=bool)
+        peaks[1:-1] = (amp[1:-1] >= amp[:-2]) & (amp[1:-1] >= amp[2:]) & (amp[1:-1] > 0.0)
+        peaks &= (self.frequency >= low) & (self.frequency <= high)
+        candidates = np.flatnonzero(peaks)
+        if candidates.size == 0:
+            return None
+        return self._refine(int(candidates[np.argmax(amp[candidates])]))
+
+    def line_near(self, frequency: float, search_bins: int = 1) -> Line:
+        """The highest bin within ±`search_bins` of `frequency`, refined."""
+        centre = self.index(frequency)
+        lo = max(centre - search_bins, 0)
+        hi = min(centre + search_bins, self.frequency.shape[0] - 1)
+        k = lo + int(np.argmax(self.amplitude_um[lo:hi + 1]))
+        return self._refine(k)
+
+    def _refine(self, k: int) -> Line:
+        """Hann-window interpolation: Grandke's ratio for frequency, main-lobe energy for amplitude."""
+        amp = self.amplitude_um
+        n = amp.shape[0]
+        left = amp[k - 1] if k > 0 else 0.0
+        right = amp[k + 1] if k < n - 1 else 0.0
+        peak = amp[k]
+        delta = 0.0
+        if peak > 0.0:
+            alpha = max(left, right) / peak
+            delta = float(np.clip((2.0 * alpha - 1.0) / (alpha + 1.0), 0.0, 1.0))
+            if left > right:
+                delta = -delta
+        lobe = self.coefficients[max(k - 2, 0):min(k + 3, n)]
+        energy = float(np.sum(lobe.real ** 2 + lobe.imag ** 2))
+        return Line(frequency=float(self.frequency[k] + delta * self.resolution),
+                    amplitude_um=float(np.sqrt(energy / _HANN_ENBW_BINS)),
+                    peak_bin_um=float(peak))
+
+    def energy(self, mask: np.ndarray) -> float:
+        """Sum of |c|² over the bins in `mask` (µm², for ratios: the window's ENBW cancels)."""
+        c = self.coefficients[mask]
+        return float(np.sum(c.real ** 2 + c.imag ** 2))
+
+    def trimmed(self, max_abs_frequency: float) -> FullSpectrum:
+        """Only the bins with |frequency| ≤ `max_abs_frequency`."""
+        keep = np.abs(self.frequency) <= max_abs_frequency
+        return FullSpectrum(self.frequency[keep], self.coefficients[keep], self.resolution, self.unit)
+
+
+def hann(n: int) -> np.ndarray:
+    """Periodic Hann window (exact on-bin amplitude after dividing by its sum)."""
+    return 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)
+
+
+def full_spectrum(x_um: np.ndarray, y_um: np.ndarray, step: float, unit: str) -> FullSpectrum:
+    """Hann-windowed full spectrum of z = x + j·y with the (window-weighted) mean removed.
+
+    Removing the window-weighted mean makes the 0 bin exactly zero, so a DC position never
+    leaks into the low sub-synchronous bins, whatever the record length.
+
+    Args:
+        x_um, y_um: equally spaced samples (in time or in shaft angle).
+        step: sample spacing: seconds for `unit="Hz"`, revolutions (1/S) for `unit="order"`.
+        unit: `"Hz"` or `"order"`.
+    """
+    n = x_um.shape[0]
+    w = hann(n)
+    z = x_um + 1j * y_um
+    z = z - np.dot(w, z) / w.sum()
+    c = np.fft.fftshift(np.fft.fft(z * w)) / w.sum()
+    f = np.fft.fftshift(np.fft.fftfreq(n, d=step))
+    return FullSpectrum(frequency=f, coefficients=c, resolution=1.0 / (n * step), unit=unit)
+
+
+def decimate_mean(values: np.ndarray, factor: int) -> np.ndarray:
+    """Average consecutive groups of `factor` samples (a boxcar low-pass, then decimation).
+
+    The tail that does not fill a group is dropped from the start, so the newest samples stay.
+    """
+    if factor <= 1:
+        return values
+    n = (values.shape[-1] // factor) * factor
+    trimmed = values[..., values.shape[-1] - n:]
+    return trimmed.reshape(*values.shape[:-1], n // factor, factor).mean(axis=-1)
+
+
+def time_spectrum(x_um: np.ndarray, y_um: np.ndarray, sample_period_s: float,
+                  max_points: int = 4096) -> FullSpectrum:
+    """Full spectrum in Hz of a time record, decimated to at most `max_points` points.
+
+    Decimation by boxcar averaging keeps the FFT a few thousand points whatever the record
+    length; its sinc attenuation is divided out, so amplitudes stay exact below the new
+    Nyquist frequency. Aliasing of content above it is not filtered (the probes' content of
+    interest lies far below).
+    """
+    factor = max(1, int(np.ceil(x_um.shape[0] / max_points)))
+    pair = decimate_mean(np.vstack([x_um, y_um]), factor)
+    spec = full_spectrum(pair[0], pair[1], sample_period_s * factor, HZ)
+    if factor > 1:
+        gain = _boxcar_gain(spec.frequency, sample_period_s, factor)
+        spec = FullSpectrum(spec.frequency, spec.coefficients / gain, spec.resolution, HZ)
+    return spec
+
+
+def _boxcar_gain(frequency_hz: np.ndarray, sample_period_s: float, factor: int) -> np.ndarray:
+    """|H(f)| of the mean of `factor` consecutive samples: sin(π f D Δt) / (D sin(π f Δt))."""
+    phase = np.pi * frequency_hz * sample_period_s
+    with np.errstate(invalid="ignore", divide="ignore"):
+        gain = np.sin(factor * phase) / (factor * np.sin(phase))
+    return np.where(np.abs(phase) < 1e-12, 1.0, gain)
+
+
+def order_spectrum(x_um: np.ndarray, y_um: np.ndarray, samples_per_rev: int) -> FullSpectrum:
+    """Full spectrum in orders of order-tracked data (S samples per revolution, W revolutions).
+
+    Bins fall at multiples of 1/W order, so 1X, 2X, ½X (and every k/W) are exact.
+    """
+    return full_spectrum(x_um, y_um, 1.0 / samples_per_rev, ORDER)
