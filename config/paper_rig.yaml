@@ -42,6 +42,7 @@ rub:
   clearance_m: {disk_b: null, disk_c: 0.3e-3}
   stator_stiffness_n_per_m: 7.0e6    # Kc of the paper
   friction: 0.1
+  disk_radius_m: 0.15   # 300 mm disk: sets the sliding speed at the contact
 unbalance:
   # b3 = 0.1 mm is the paper's base case (0.2 and 0.3 mm in its study); disk 1 balanced.
   eccentricity_m: {disk_b: 0.0, disk_c: 0.1e-3}

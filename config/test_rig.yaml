@@ -40,6 +40,7 @@ rub:
   clearance_m: {disk_b: null, disk_c: 2.0e-3}
   stator_stiffness_n_per_m: 1.0e5
   friction: 0.1
+  disk_radius_m: 0.0375   # 75 mm rotor-kit disk: sets the sliding speed at the contact
 unbalance:
   eccentricity_m: {disk_b: 0.0, disk_c: 0.2e-3}
   phase_deg: {disk_b: 0.0, disk_c: 0.0}

@@ -47,11 +47,12 @@ class BearingConfig:
 
 @dataclass(frozen=True)
 class RubConfig:
-    """Rotor–stator rub: clearance per disk (inf = no stator there), Kc and friction."""
+    """Rotor–stator rub: clearance per disk (inf = no stator there), Kc, friction, disk radius."""
 
     clearance_m: dict[str, float]
     stator_stiffness_n_per_m: float
     friction: float
+    disk_radius_m: float
 
 
 @dataclass(frozen=True)
@@ -238,6 +239,7 @@ def config_from_dict(data: Any, source: str = "config") -> RigConfig:
         clearance_m=rub_section.per_disk("clearance_m", 0.0, 0.1, allow_none=True, low_open=True),
         stator_stiffness_n_per_m=rub_section.number("stator_stiffness_n_per_m", 0.0, 1e10),
         friction=rub_section.number("friction", 0.0, 1.0),
+        disk_radius_m=rub_section.number("disk_radius_m", 0.0, 5.0, low_open=True),
     )
     rub_section.finish()
 
@@ -284,17 +286,18 @@ def resolve_config_path(name_or_path: str) -> Path:
     path = Path(name_or_path).expanduser()
     if path.is_file():
         return path
-    candidates = [CONFIG_DIR / path.name]
+    searched = [CONFIG_DIR]
     try:
         from ament_index_python.packages import get_package_share_directory  # noqa: PLC0415
-        candidates.append(Path(get_package_share_directory("rotor_monitoring")) / "config" / path.name)
-    except (ImportError, LookupError, ValueError):
+        searched.append(Path(get_package_share_directory("rotor_monitoring")) / "config")
+    except (ImportError, LookupError, OSError, ValueError):
         pass
-    for candidate in candidates:
-        if candidate.is_file():
-            return candidate
+    for directory in searched:
+        for candidate in (directory / path, directory / path.name):
+            if candidate.is_file():
+                return candidate
     raise ConfigError(f"config file {name_or_path!r} not found (looked in the working "
-                      f"directory and {', '.join(str(c.parent) for c in candidates)})")
+                      f"directory and {', '.join(str(d) for d in searched)})")
 
 
 def load_config(name_or_path: str | Path) -> RigConfig:

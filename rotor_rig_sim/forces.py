@@ -98,20 +98,35 @@ def oil_film_force(
     return film_coefficient * rho * gx + extra_x, film_coefficient * rho * gy + extra_y, ecc
 
 
+SLIP_VELOCITY_M_S = 0.01
+
+
 @njit(cache=True)
 def rub_force(
-    pos_x: float, pos_y: float, clearance: float, stiffness: float, friction: float,
+    pos_x: float, pos_y: float, vel_x: float, vel_y: float, omega: float,
+    clearance: float, stiffness: float, friction: float, disk_radius: float,
 ) -> tuple[float, float]:
     """Rub-impact force (N) on a disk against its stator (paper Eq. 3–4).
 
-    Zero inside the clearance; beyond it a normal force Kc (r − δ) and a Coulomb
-    friction force f·F_N opposing the surface velocity of the counter-clockwise shaft.
+    Zero inside the clearance; beyond it a normal force Kc (r − δ) towards the centre and
+    a Coulomb friction force f·F_N opposing the sliding velocity at the contact point,
+    v_s = ω·R_disk + (disk-centre velocity along the counter-clockwise tangent).
+
+    While the disk slides (v_s ≫ SLIP_VELOCITY_M_S, every ordinary rub) this is exactly the
+    paper's law. Near rolling without slip (backward dry whip) the friction fades smoothly
+    (tanh), which bounds dry whip as on a real machine; the paper's constant-direction
+    friction would feed it without limit.
     """
     r = math.sqrt(pos_x * pos_x + pos_y * pos_y)
     if r <= clearance:
         return 0.0, 0.0
-    k = stiffness * (1.0 - clearance / r)
-    return -k * (pos_x - friction * pos_y), -k * (friction * pos_x + pos_y)
+    normal = stiffness * (r - clearance)
+    nx = pos_x / r
+    ny = pos_y / r
+    # Counter-clockwise tangent t = (−ny, nx).
+    slip = omega * disk_radius - vel_x * ny + vel_y * nx
+    tangential = friction * normal * math.tanh(slip / SLIP_VELOCITY_M_S)
+    return -normal * nx + tangential * ny, -normal * ny - tangential * nx
 
 
 @njit(cache=True)

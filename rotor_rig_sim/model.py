@@ -41,7 +41,8 @@ P_OMEGA_START = 37    # speed at the start of the current ramp, rad/s
 P_T_START = 38        # time the ramp started, s
 P_OMEGA_TARGET = 39   # target speed, rad/s
 P_RAMP = 40           # ramp rate magnitude, rad/s² (inf: step)
-N_PARAMS = 41
+P_DISK_RADIUS = 41    # disk radius at the rub contact, m
+N_PARAMS = 42
 
 
 def build_parameters(config: RigConfig, *, disk1_eccentricity_m: float, disk2_eccentricity_m: float,
@@ -70,6 +71,7 @@ def build_parameters(config: RigConfig, *, disk1_eccentricity_m: float, disk2_ec
     p[P_PHASE_B] = math.radians(config.unbalance_phase_deg["disk_b"])
     p[P_PHASE_C] = math.radians(config.unbalance_phase_deg["disk_c"])
     p[P_GRAVITY] = config.gravity_m_per_s2
+    p[P_DISK_RADIUS] = config.rub.disk_radius_m
     set_speed_profile(p, omega_rad_s, 0.0, omega_rad_s, math.inf)
     return p
 
@@ -133,6 +135,7 @@ def rhs(t: float, s: np.ndarray, p: np.ndarray, ds: np.ndarray) -> None:
     for i in (1, 2):  # disks B and C: unbalance and rub
         offset = i - 1
         ux, uy = unbalance_force(p[P_MB_B + offset], theta + p[P_PHASE_B + offset], omega, omega_dot)
-        rx, ry = rub_force(s[i], s[4 + i], p[P_RUB_DELTA_B + offset], p[P_RUB_K], p[P_RUB_F])
+        rx, ry = rub_force(s[i], s[4 + i], s[8 + i], s[12 + i], omega, p[P_RUB_DELTA_B + offset],
+                           p[P_RUB_K], p[P_RUB_F], p[P_DISK_RADIUS])
         _station_acceleration(s, p, i, ux + rx, uy + ry, ds)
     ds[THETA] = omega

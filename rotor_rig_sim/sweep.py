@@ -25,31 +25,62 @@ from .simulator import LiveParameters
 TWO_PI = 2.0 * math.pi
 
 
+MAX_REFINEMENT = 64
+
+
+@njit(cache=True)
+def _revolution(state: np.ndarray, p: np.ndarray, t0: float, h: float, steps: int, every: int,
+                history: np.ndarray, row: int, record: bool, work: np.ndarray) -> bool:
+    """One revolution of `steps` RK4 steps from t0; False if the state left the finite range."""
+    for i in range(steps):
+        rk4_step(t0 + i * h, state, h, p, work[0], work[1], work[2], work[3], work[4])
+        if record and (i + 1) % every == 0:
+            history[row + (i + 1) // every - 1, :] = state[:8]
+    for i in range(N_STATE):
+        if not math.isfinite(state[i]):
+            return False
+    return True
+
+
 @njit(cache=True)
 def _run_point(state: np.ndarray, p: np.ndarray, omega: float, n_transient: int, n_keep: int,
-               steps_per_rev: int, history_every: int, poincare: np.ndarray, history: np.ndarray) -> None:
-    k1 = np.empty(N_STATE); k2 = np.empty(N_STATE); k3 = np.empty(N_STATE)
-    k4 = np.empty(N_STATE); tmp = np.empty(N_STATE)
-    h = TWO_PI / (omega * steps_per_rev)
-    step = 0
-    row = 0
+               steps_per_rev: int, history_every: int, poincare: np.ndarray, history: np.ndarray) -> int:
+    """Integrate one sweep point; returns the largest step refinement any revolution needed.
+
+    A revolution whose fixed step proves unstable (a hard journal-to-shell or rub impact)
+    is redone from its start with 2, 4, … 64 times more steps, so no point ever holds NaN.
+    """
+    work = np.empty((5, N_STATE))
+    saved = np.empty(N_STATE)
+    period = TWO_PI / omega
+    samples_per_rev = steps_per_rev // history_every
+    worst = 1
     for rev in range(n_transient + n_keep):
-        for i in range(steps_per_rev):
-            rk4_step(step * h, state, h, p, k1, k2, k3, k4, tmp)
-            step += 1
-            if rev >= n_transient and (i + 1) % history_every == 0:
-                history[row, :] = state[:8]
-                row += 1
-        if rev >= n_transient:
+        record = rev >= n_transient
+        row = (rev - n_transient) * samples_per_rev
+        saved[:] = state
+        refinement = 1
+        while True:
+            steps = steps_per_rev * refinement
+            ok = _revolution(state, p, rev * period, period / steps, steps, history_every * refinement,
+                             history, row, record, work)
+            if ok or refinement >= MAX_REFINEMENT:
+                break
+            state[:] = saved
+            refinement *= 2
+        worst = max(worst, refinement)
+        if record:
             poincare[rev - n_transient, :] = state[:8]
+    return worst
 
 
 @njit(cache=True, parallel=True)
 def _run_points(states: np.ndarray, ps: np.ndarray, omegas: np.ndarray, n_transient: int, n_keep: int,
-                steps_per_rev: int, history_every: int, poincare: np.ndarray, history: np.ndarray) -> None:
+                steps_per_rev: int, history_every: int, poincare: np.ndarray, history: np.ndarray,
+                refinement: np.ndarray) -> None:
     for j in prange(omegas.shape[0]):
-        _run_point(states[j], ps[j], omegas[j], n_transient, n_keep, steps_per_rev, history_every,
-                   poincare[j], history[j])
+        refinement[j] = _run_point(states[j], ps[j], omegas[j], n_transient, n_keep, steps_per_rev,
+                                   history_every, poincare[j], history[j])
 
 
 @dataclass
@@ -120,10 +151,12 @@ def run_sweep(config: RigConfig, live: LiveParameters, parameter: str, values: n
         states[j, :8] = static_equilibrium(config, omega, ps[j])
     poincare = np.empty((n, n_keep, 8))
     history = np.empty((n, n_keep * samples_per_rev, 8))
+    refinement = np.ones(n, dtype=np.int64)
     _run_points(states, ps, omegas, n_transient, n_keep, steps_per_rev, steps_per_rev // samples_per_rev,
-                poincare, history)
+                poincare, history, refinement)
     return SweepResult(parameter, values, omegas, poincare, history, samples_per_rev, config.name,
-                       {"n_transient": n_transient, "n_keep": n_keep, "steps_per_rev": steps_per_rev})
+                       {"n_transient": n_transient, "n_keep": n_keep, "steps_per_rev": steps_per_rev,
+                        "step_refinement": refinement})
 
 
 def _replace(live: LiveParameters, name: str, value: float) -> LiveParameters:
