@@ -1,0 +1,196 @@
+"""Statics, linear analysis and integration of the rig against independent references."""
+
+import math
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from rotor_rig_sim import linear
+from rotor_rig_sim.config import load_config
+from rotor_rig_sim.forces import oil_film_force
+from rotor_rig_sim.integrator import integrate_samples
+from rotor_rig_sim.model import N_STATE, build_parameters
+from rotor_rig_sim.simulator import LiveParameters, RigSimulator
+from rotor_rig_sim.sweep import point_parameters, run_sweep
+
+
+@pytest.fixture(scope="module")
+def paper_rig():
+    return load_config("paper_rig.yaml")
+
+
+@pytest.fixture(scope="module")
+def test_rig():
+    return load_config("test_rig.yaml")
+
+
+def film_force(config, positions, omega, journal):
+    b = config.bearing
+    fx, fy, _ = oil_film_force(positions[journal], positions[4 + journal], 0.0, 0.0, omega,
+                               b.film_coefficient_n_s, b.clearance_m, b.contact_eccentricity_ratio,
+                               b.contact_stiffness_n_per_m)
+    return fx, fy
+
+
+@pytest.mark.parametrize("omega", [300.0, 700.0, 1400.0])
+def test_static_equilibrium_bearings_carry_the_weight_at_the_textbook_eccentricity(paper_rig, omega):
+    z = linear.static_equilibrium(paper_rig, omega)
+    forces = [film_force(paper_rig, z, omega, j) for j in (0, 3)]
+    total_weight = sum(paper_rig.mass_kg) * paper_rig.gravity_m_per_s2
+    assert sum(f[1] for f in forces) == pytest.approx(total_weight, rel=1e-6)
+    assert abs(sum(f[0] for f in forces)) < 1e-6 * total_weight
+    sigma = paper_rig.bearing.film_coefficient_n_s * omega
+    for journal, (fx, fy) in zip((0, 3), forces):
+        load = math.hypot(fx, fy)
+        eps = math.hypot(z[journal], z[4 + journal]) / paper_rig.bearing.clearance_m
+        expected = eps * math.sqrt(16 * eps ** 2 + math.pi ** 2 * (1 - eps ** 2)) / (1 - eps ** 2) ** 2
+        assert load / sigma == pytest.approx(expected, rel=1e-6)
+        # Attitude angle: from the journal's own load line (−F_oil) to its position, CCW.
+        lx, ly = -fx / load, -fy / load
+        px, py = z[journal], z[4 + journal]
+        attitude = math.atan2(lx * py - ly * px, lx * px + ly * py)
+        assert math.tan(attitude) == pytest.approx(math.pi * math.sqrt(1 - eps ** 2) / (4 * eps), rel=1e-5)
+
+
+def test_rigid_support_frequencies_match_the_closed_form_two_mass_solution(paper_rig):
+    k1, k2, k3 = paper_rig.shaft_stiffness_n_per_m
+    m2, m3 = paper_rig.mass_kg[1:3]
+    a, b, c = k1 + k2, k2 + k3, -k2
+    # det([[a − m2 w²], …]) = 0  →  m2 m3 w⁴ − (a m3 + b m2) w² + (a b − c²) = 0
+    disc = math.sqrt((a * m3 + b * m2) ** 2 - 4 * m2 * m3 * (a * b - c * c))
+    w2 = sorted([((a * m3 + b * m2) - disc) / (2 * m2 * m3), ((a * m3 + b * m2) + disc) / (2 * m2 * m3)])
+    expected_hz = np.sqrt(w2) / (2 * math.pi)
+    assert linear.rigid_support_frequencies_hz(paper_rig) == pytest.approx(expected_hz, rel=1e-10)
+
+
+def test_segment_stiffness_from_geometry_is_paper_eq_6(test_rig):
+    inertia = math.pi * 0.01 ** 4 / 64
+    assert test_rig.shaft_stiffness_n_per_m[0] == pytest.approx(3 * 2.1e11 * inertia / 0.2 ** 3)
+    assert test_rig.shaft_stiffness_n_per_m[1] == pytest.approx(12 * 2.1e11 * inertia / 0.318 ** 3)
+
+
+def decay_run(config, omega, kick_m, duration_s=1.0, n=20000):
+    """Unforced response after a kick of disk C from the static equilibrium at ω."""
+    p = build_parameters(config, disk1_eccentricity_m=0.0, disk2_eccentricity_m=0.0,
+                         stator_stiffness_n_per_m=0.0, rub_clearance_m=None, rub_friction=0.0,
+                         omega_rad_s=omega)
+    state = np.zeros(N_STATE)
+    state[:8] = linear.static_equilibrium(config, omega, p)
+    equilibrium = state[:8].copy()
+    state[2] += kick_m
+    out = np.empty((n, N_STATE))
+    integrate_samples(state, 0.0, duration_s / n, n, p, 1e-5, 1e-8, 1e-3, out, np.zeros(3, np.int64))
+    return out[:, :8] - equilibrium, duration_s / n
+
+
+def test_free_decay_rings_at_the_linearised_natural_frequency(paper_rig):
+    omega = 300.0
+    modes = linear.modes(paper_rig, omega)
+    response, dt = decay_run(paper_rig, omega, 2e-6)
+    x = response[:, 2]
+    spectrum = np.abs(np.fft.rfft(x * np.hanning(x.size), 16 * x.size))
+    freq = np.fft.rfftfreq(16 * x.size, dt)
+    peak = freq[np.argmax(spectrum[freq > 5.0]) + np.count_nonzero(freq <= 5.0)]
+    nearest = modes.frequencies_hz[np.argmin(np.abs(modes.frequencies_hz - peak))]
+    assert peak == pytest.approx(nearest, rel=0.02)
+    assert abs(x[-2000:]).max() < 0.05 * abs(x).max()       # below threshold: it decays
+
+
+def test_linear_stability_threshold_separates_decay_from_growth(paper_rig):
+    threshold = linear.stability_threshold(paper_rig, 1600.0, n_scan=32)
+    assert threshold is not None
+    assert 0.4 < threshold.whirl_ratio < 0.5                 # oil whirl: about half speed
+    below, _ = decay_run(paper_rig, 0.9 * threshold.omega_rad_s, 1e-6, duration_s=0.6)
+    above, _ = decay_run(paper_rig, 1.1 * threshold.omega_rad_s, 1e-6, duration_s=0.6)
+    def late_over_early(r):
+        amplitude = np.hypot(r[:, 0], r[:, 4])
+        return amplitude[-1000:].max() / amplitude[:1000].max()
+    assert late_over_early(below) < 0.5
+    assert late_over_early(above) > 2.0
+
+
+def test_halving_the_step_changes_a_one_second_response_by_less_than_a_thousandth_of_c(test_rig):
+    """Tolerance / 32 halves the DP5 step (error ∝ h⁵)."""
+    params = LiveParameters.from_config(test_rig, speed_rpm=1800.0)
+    final = []
+    for tolerance in (1e-6, 1e-6 / 32):
+        sim = RigSimulator(test_rig, params, tolerance=tolerance)
+        blocks = [sim.advance(200)[0].displacement_um for _ in range(50)]
+        final.append(np.hstack(blocks))
+    difference_m = np.abs(final[0] - final[1]).max() * 1e-6
+    assert difference_m < 1e-3 * test_rig.bearing.clearance_m
+
+
+def test_adaptive_and_fixed_step_integrators_give_the_same_response(paper_rig):
+    """The live DP5(4) path and the sweep's RK4-per-revolution path integrate the same equations."""
+    omega, revolutions = 500.0, 40
+    live = LiveParameters.from_config(paper_rig, speed_rpm=omega * 30 / math.pi)
+    sweep = run_sweep(paper_rig, live, "omega_rad_s", [omega], n_transient=0, n_keep=revolutions,
+                      steps_per_rev=512, samples_per_rev=32)
+    p = point_parameters(paper_rig, live, omega)
+    state = np.zeros(N_STATE)
+    state[:8] = linear.static_equilibrium(paper_rig, omega, p)
+    n = revolutions * 32 + 1
+    out = np.empty((n, N_STATE))
+    integrate_samples(state, 0.0, 2 * math.pi / omega / 32, n, p, 1e-5, 1e-9, 1e-3, out,
+                      np.zeros(3, np.int64))
+    adaptive_poincare = out[32::32, :8]
+    assert np.abs(adaptive_poincare - sweep.poincare_m[0]).max() < 1e-3 * paper_rig.bearing.clearance_m
+
+
+def test_runs_are_deterministic_per_seed(test_rig):
+    params = LiveParameters.from_config(test_rig, speed_rpm=3000.0)
+    a = RigSimulator(test_rig, params, seed=7).advance(500)[0].displacement_um
+    b = RigSimulator(test_rig, params, seed=7).advance(500)[0].displacement_um
+    c = RigSimulator(test_rig, params, seed=8).advance(500)[0].displacement_um
+    assert np.array_equal(a, b)
+    assert not np.array_equal(a, c)
+
+
+def test_keyphasor_pulses_once_per_revolution(test_rig):
+    sim = RigSimulator(test_rig, LiveParameters.from_config(test_rig, speed_rpm=2400.0))
+    pulses = sum(sim.advance(200)[0].keyphasor.sum() for _ in range(50))   # 1 s
+    assert pulses == pytest.approx(40, abs=1)
+
+
+def test_live_change_keeps_the_rotor_state(test_rig):
+    sim = RigSimulator(test_rig, LiveParameters.from_config(test_rig, speed_rpm=2000.0))
+    sim.advance(400)
+    before = sim.state
+    sim.set_parameters(stator_stiffness=2e5, disk2_eccentricity=0.1e-3)
+    assert np.array_equal(sim.state, before)
+    assert sim.parameters.stator_stiffness == 2e5
+
+
+def test_speed_ramps_at_the_commanded_rate(test_rig):
+    sim = RigSimulator(test_rig, LiveParameters.from_config(test_rig, speed_rpm=1000.0))
+    sim.set_parameters(speed_rpm=2000.0, speed_ramp_rpm_per_s=500.0)
+    _, state = sim.advance(10000)                       # 1 s
+    assert state.speed_rpm == pytest.approx(1500.0, rel=1e-3)
+    for _ in range(2):
+        _, state = sim.advance(10000)
+    assert state.speed_rpm == pytest.approx(2000.0)
+
+
+@pytest.mark.parametrize("b3", [0.1e-3, 0.3e-3])
+def test_paper_rig_never_produces_nan(paper_rig, b3):
+    """0 < ω ≤ 1600 rad/s with b3 up to 0.3 mm, through the live simulator, rub and whip included."""
+    for omega in (20.0, 200.0, 450.0, 700.0, 1000.0, 1300.0, 1600.0):
+        params = replace(LiveParameters.from_config(paper_rig, speed_rpm=omega * 30 / math.pi),
+                         disk2_eccentricity=b3)
+        sim = RigSimulator(paper_rig, params)
+        for _ in range(15):
+            block, state = sim.advance(200)
+            assert np.isfinite(block.displacement_um).all()
+            assert math.isfinite(state.rub_force_c_n)
+
+
+def test_heavy_rub_and_high_friction_stay_finite(test_rig):
+    params = replace(LiveParameters.from_config(test_rig, speed_rpm=4500.0), rub_clearance=0.05e-3,
+                     stator_stiffness=1e9, rub_friction=1.0)
+    sim = RigSimulator(test_rig, params)
+    for _ in range(25):
+        block, state = sim.advance(200)
+        assert np.isfinite(block.displacement_um).all()
+    assert state.rub_contact_c

@@ -1,0 +1,122 @@
+"""Force laws against textbook values (model.md), not against the code's own output."""
+
+import math
+
+import numpy as np
+import pytest
+
+from rotor_rig_sim.forces import oil_film_force, rub_force, short_bearing_force_nd_full, unbalance_force
+
+
+def ocvirk_radial(eps: float) -> float:
+    return -4.0 * eps ** 2 / (1.0 - eps ** 2) ** 2
+
+
+def ocvirk_tangential(eps: float) -> float:
+    return math.pi * eps / (1.0 - eps ** 2) ** 1.5
+
+
+def test_model_md_worked_example():
+    fx, fy = short_bearing_force_nd_full(0.5, 0.0, 0.0, 0.0)
+    assert fx == pytest.approx(-1.7778, abs=1e-4)
+    assert fy == pytest.approx(2.4184, abs=1e-4)
+
+
+@pytest.mark.parametrize("eps", [0.05, 0.2, 0.5, 0.8, 0.94])
+@pytest.mark.parametrize("angle_deg", [-170.0, -90.0, -45.0, 0.0, 30.0, 90.0, 135.0])
+def test_journal_at_rest_gives_ocvirk_components(eps, angle_deg):
+    """Radial and tangential force at any angle, including y + 2x' = 0 where arctan forms break."""
+    a = math.radians(angle_deg)
+    x, y = eps * math.cos(a), eps * math.sin(a)
+    fx, fy = short_bearing_force_nd_full(x, y, 0.0, 0.0)
+    radial = fx * math.cos(a) + fy * math.sin(a)
+    tangential = -fx * math.sin(a) + fy * math.cos(a)   # counter-clockwise = rotation direction
+    assert radial == pytest.approx(ocvirk_radial(eps), rel=1e-9)
+    assert tangential == pytest.approx(ocvirk_tangential(eps), rel=1e-9)
+
+
+def test_dimensional_force_is_sigma_times_nondimensional_with_velocity_over_c_omega():
+    """F = σ f(x, y, Ẋ/(Cω), Ẏ/(Cω)) with σ = μωRL³/(4C²): the ω division public codes forget."""
+    mu, radius, length, clearance = 0.03, 0.04, 0.04, 0.2e-3
+    coefficient = mu * radius * length ** 3 / (4.0 * clearance ** 2)
+    rng = np.random.default_rng(1)
+    for _ in range(50):
+        omega = rng.uniform(50.0, 1600.0)
+        eps = rng.uniform(0.0, 0.9)
+        a = rng.uniform(-math.pi, math.pi)
+        x, y = eps * math.cos(a), eps * math.sin(a)
+        xp, yp = rng.normal(0.0, 0.2, 2)
+        fx_nd, fy_nd = short_bearing_force_nd_full(x, y, xp, yp)
+        sigma = coefficient * omega
+        fx, fy, ecc = oil_film_force(x * clearance, y * clearance, xp * clearance * omega,
+                                     yp * clearance * omega, omega, coefficient, clearance, 0.95, 5e8)
+        assert ecc == pytest.approx(eps)
+        assert fx == pytest.approx(sigma * fx_nd, rel=1e-9, abs=1e-9)
+        assert fy == pytest.approx(sigma * fy_nd, rel=1e-9, abs=1e-9)
+
+
+@pytest.mark.parametrize("eps", [0.1, 0.3, 0.6, 0.85])
+def test_static_load_capacity_and_attitude_angle(eps):
+    """A journal at rest at the textbook attitude angle carries W = σ ε√(16ε²+π²(1−ε²))/(1−ε²)² straight up."""
+    attitude = math.atan2(math.pi * math.sqrt(1.0 - eps ** 2), 4.0 * eps)
+    position_angle = -math.pi / 2.0 + attitude      # load line is −y; displaced in rotation direction
+    omega, coefficient, clearance = 500.0, 0.1, 1e-4
+    fx, fy, _ = oil_film_force(eps * clearance * math.cos(position_angle),
+                               eps * clearance * math.sin(position_angle), 0.0, 0.0, omega,
+                               coefficient, clearance, 0.95, 5e8)
+    sigma = coefficient * omega
+    load = sigma * eps * math.sqrt(16.0 * eps ** 2 + math.pi ** 2 * (1.0 - eps ** 2)) / (1.0 - eps ** 2) ** 2
+    assert fx == pytest.approx(0.0, abs=1e-9 * load)
+    assert fy == pytest.approx(load, rel=1e-9)
+
+
+def test_squeeze_film_at_standstill_is_finite_and_opposes_motion():
+    fx, fy, _ = oil_film_force(0.3e-4, 0.0, 0.01, 0.0, 0.0, 0.1, 1e-4, 0.95, 5e8)
+    assert math.isfinite(fx) and math.isfinite(fy)
+    assert fx < 0.0          # moving in +x at ω = 0: pure squeeze film pushes back
+
+
+def test_beyond_contact_ratio_the_force_is_finite_and_pushes_the_journal_back():
+    clearance = 1e-4
+    for eps in (0.96, 0.999, 1.0, 1.2, 3.0):
+        fx, fy, ecc = oil_film_force(0.0, -eps * clearance, 0.0, -0.05, 800.0, 0.1, clearance, 0.95, 5e8)
+        assert ecc == pytest.approx(eps)
+        assert math.isfinite(fx) and math.isfinite(fy)
+        assert fy > 0.0
+    _, fy_near, _ = oil_film_force(0.0, -0.96 * clearance, 0.0, 0.0, 800.0, 0.1, clearance, 0.95, 5e8)
+    _, fy_far, _ = oil_film_force(0.0, -1.2 * clearance, 0.0, 0.0, 800.0, 0.1, clearance, 0.95, 5e8)
+    assert fy_far > fy_near
+
+
+def test_rub_force_is_paper_eq_3_4_while_sliding():
+    kc, delta, f = 7e6, 0.2e-3, 0.15
+    assert rub_force(0.1e-3, 0.1e-3, 0.0, 0.0, 500.0, delta, kc, f, 0.15) == (0.0, 0.0)
+    x, y = 0.25e-3, -0.1e-3
+    r = math.hypot(x, y)
+    fx, fy = rub_force(x, y, 0.0, 0.0, 500.0, delta, kc, f, 0.15)   # slip ω·R = 75 m/s
+    assert fx == pytest.approx(-kc * (1 - delta / r) * (x - f * y), rel=1e-12)
+    assert fy == pytest.approx(-kc * (1 - delta / r) * (f * x + y), rel=1e-12)
+    normal = -(fx * x + fy * y) / r
+    assert normal == pytest.approx(kc * (r - delta), rel=1e-12)
+
+
+def test_rub_friction_fades_at_rolling_without_slip():
+    """Backward whirl with tangential speed −ω·R: no sliding, no friction, only the normal force."""
+    omega, radius = 300.0, 0.05
+    x, y = 0.3e-3, 0.0
+    # Disk centre moving clockwise (−y at +x) at exactly the surface speed.
+    fx, fy = rub_force(x, y, 0.0, -omega * radius, omega, 0.2e-3, 1e6, 0.3, radius)
+    assert fy == pytest.approx(0.0, abs=1e-9)
+    assert fx == pytest.approx(-1e6 * 0.1e-3)
+
+
+def test_unbalance_at_constant_speed_and_during_a_ramp():
+    mb, omega = 6.0 * 0.1e-3, 700.0
+    for theta in np.linspace(0.0, 2 * math.pi, 7):
+        fx, fy = unbalance_force(mb, theta, omega, 0.0)
+        assert fx == pytest.approx(mb * omega ** 2 * math.cos(theta))
+        assert fy == pytest.approx(mb * omega ** 2 * math.sin(theta))
+    # Angular acceleration adds the tangential term m b ω̇ (sin, −cos): at θ = 0 it points −y.
+    fx, fy = unbalance_force(mb, 0.0, 0.0, 100.0)
+    assert fx == pytest.approx(0.0)
+    assert fy == pytest.approx(-mb * 100.0)
