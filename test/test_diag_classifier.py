@@ -1,0 +1,256 @@
+"""Rules on synthetic streams with known faults, the debounce, and the classifier interface."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from rotor_diagnostics.classifier import (CONDITIONS, ClassifierContext, Debouncer, Finding,
+                                          FunctionClassifier, RuleClassifier, RuleThresholds,
+                                          Verdict, as_classifier, classify_rules, load_classifier)
+from rotor_diagnostics.levels import Level
+from rotor_diagnostics.pipeline import DiagnosticsPipeline, DiagnosticsSettings
+from rotor_diagnostics.synthetic import Component, PlaneMotion, SyntheticRig
+from rotor_diagnostics.validation import SettingsError
+from rotor_rig_sim.probe_layout import STATIONS, ProbeBlock
+
+ONE_X = Component(order=1, forward_um=40.0, reverse_um=10.0)
+ELLIPSE = Component(order=1, forward_um=40.0, reverse_um=15.0)   # semi-axes 55 and 25 µm
+RAMP = ((0.0, 3600.0), (16.0, 4400.0))
+EVIDENCE_KEYS = ("frequency_hz", "ratio_to_1x", "amplitude_um", "speed_rpm", "window_revolutions")
+
+
+def planes(**extra: tuple[Component, ...]) -> dict[str, PlaneMotion]:
+    out = {s: PlaneMotion((ONE_X,)) for s in STATIONS}
+    out.update({s: PlaneMotion(c) for s, c in extra.items()})
+    return out
+
+
+def clip_plane(station: str, radius_um: float):
+    """A stator at `radius_um`: the plane's orbit cannot go beyond it."""
+    row = 2 * STATIONS.index(station)
+
+    def post(block: ProbeBlock) -> ProbeBlock:
+        d = block.displacement_um.copy()
+        z = d[row] + 1j * d[row + 1]
+        r = np.abs(z)
+        z = np.where(r > radius_um, z * radius_um / r, z)
+        d[row], d[row + 1] = z.real, z.imag
+        return ProbeBlock(block.time_s, d, block.keyphasor)
+    return post
+
+
+def run(motions, speed_points, duration_s, settings=None, classifier=None, post=None, seed=0):
+    rig = SyntheticRig(planes=motions, speed_points=speed_points, noise_um=0.3, seed=seed)
+    pipeline = DiagnosticsPipeline(settings or DiagnosticsSettings(), classifier)
+    out = []
+    for block in rig.blocks(duration_s):
+        a = pipeline.process(post(block) if post else block)
+        if a is not None:
+            out.append(a)
+    return out
+
+
+def settled(out, skip: int = 3):
+    """Conditions after the debounce has had its windows."""
+    return [a.condition for a in out[skip:]]
+
+
+@pytest.mark.parametrize("first_natural_hz", [31.0, None])
+def test_whirl_at_constant_ratio_on_a_ramp_is_whirl_never_whip(first_natural_hz):
+    out = run(planes(disk_c=(ONE_X, Component(order=0.45, forward_um=30.0))), RAMP, 16.0,
+              DiagnosticsSettings(first_natural_hz=first_natural_hz))
+    assert set(settled(out)) == {"oil_whirl"}
+    ev = out[-1].verdict.finding("oil_whirl").evidence
+    assert ev["ratio_to_1x"] == pytest.approx(0.45, abs=0.01)
+    assert ev["trend"] == "tracks speed"
+    assert ev["trend_slope"] == pytest.approx(1.0, abs=0.1)
+
+
+def test_whip_at_constant_31_hz_on_a_ramp_is_whip_never_whirl():
+    out = run(planes(disk_c=(ONE_X, Component(frequency_hz=31.0, forward_um=50.0))), RAMP, 16.0,
+              DiagnosticsSettings(first_natural_hz=31.0))
+    assert set(settled(out)) == {"oil_whip"}
+    a = out[-1]
+    ev = a.verdict.finding("oil_whip").evidence
+    assert ev["frequency_hz"] == pytest.approx(31.0, abs=0.2)
+    assert ev["trend"] == "fixed in Hz"
+    assert abs(ev["trend_slope"]) < 0.1
+    assert a.status("oil whip").level == Level.ERROR
+    assert a.status("oil whirl").level == Level.OK
+
+
+def test_whip_without_a_known_natural_frequency_from_the_fixed_hz_trend():
+    out = run(planes(disk_c=(ONE_X, Component(frequency_hz=31.0, forward_um=50.0))), RAMP, 16.0)
+    conditions = [a.condition for a in out]
+    assert "oil_whirl" not in conditions
+    assert conditions[-10:] == ["oil_whip"] * 10
+    assert out[-1].verdict.finding("oil_whip").evidence["first_natural_source"] == "none"
+
+
+def test_whirl_at_constant_speed_from_its_ratio():
+    out = run(planes(disk_c=(ONE_X, Component(order=0.43, forward_um=20.0))), ((0.0, 3000.0),), 4.0)
+    assert set(settled(out)) == {"oil_whirl"}
+
+
+def test_whip_at_constant_speed_when_locked_at_the_natural_frequency():
+    out = run(planes(disk_c=(ONE_X, Component(frequency_hz=31.3, forward_um=60.0))), ((0.0, 4000.0),), 4.0,
+              DiagnosticsSettings(first_natural_hz=31.0))
+    assert set(settled(out)) == {"oil_whip"}
+
+
+def test_elliptical_unbalance_is_normal():
+    out = run(planes(disk_c=(ELLIPSE,), disk_b=(ELLIPSE,)), ((0.0, 3300.0),), 4.0)
+    assert set(a.condition for a in out) == {"normal"}
+    a = out[-1]
+    for name in ("condition", "oil whirl", "oil whip", "rub"):
+        assert a.status(name).level == Level.OK
+
+
+def test_clipped_orbit_is_partial_rub_at_that_disk():
+    out = run(planes(disk_b=(ELLIPSE,)), ((0.0, 3300.0),), 4.0, post=clip_plane("disk_b", 40.0))
+    assert set(settled(out)) == {"rub"}
+    f = out[-1].verdict.finding("rub")
+    assert f.detail == "partial" and f.evidence["station"] == "disk_b"
+    assert "harmonics" in f.evidence["indicators"] and "flattening" in f.evidence["indicators"]
+    assert out[-1].status("rub").level == Level.WARN
+
+
+def test_clearance_contact_alone_is_rub_when_the_clearance_is_known():
+    mild = clip_plane("disk_c", 50.0)        # too mild for harmonics and flattening together
+    without = run(planes(disk_c=(ELLIPSE,)), ((0.0, 3300.0),), 3.0, post=mild)
+    assert set(a.condition for a in without) == {"normal"}
+    known = run(planes(disk_c=(ELLIPSE,)), ((0.0, 3300.0),), 3.0, post=mild,
+                settings=DiagnosticsSettings(rub_clearance_um=50.0))
+    assert set(settled(known)) == {"rub"}
+    assert "near_clearance" in known[-1].verdict.finding("rub").evidence["indicators"]
+
+
+def test_exact_half_order_with_harmonics_is_rub_not_whirl():
+    out = run(planes(disk_c=(ONE_X, Component(order=0.5, forward_um=12.0), Component(order=2, forward_um=6.0))),
+              ((0.0, 3300.0),), 4.0)
+    assert set(settled(out)) == {"rub"}
+    ev = out[-1].verdict.finding("rub").evidence
+    assert ev["ratio_to_1x"] == pytest.approx(0.5, abs=0.005)
+    assert ev["keyphasor_dots"] == 2
+
+
+def test_dominant_reverse_whirl_is_full_annular_rub():
+    out = run(planes(disk_b=(Component(order=1, forward_um=10.0), Component(frequency_hz=45.0, reverse_um=60.0))),
+              ((0.0, 3300.0),), 4.0)
+    assert set(settled(out)) == {"rub"}
+    f = out[-1].verdict.finding("rub")
+    assert f.detail == "full_annular"
+    assert f.evidence["frequency_hz"] == pytest.approx(-45.0, abs=0.2)
+    assert out[-1].status("rub").level == Level.ERROR
+
+
+def test_whip_and_rub_coexist_and_are_joined_in_fixed_order():
+    out = run(planes(disk_c=(ONE_X, Component(frequency_hz=31.0, forward_um=50.0)), disk_b=(ELLIPSE,)),
+              ((0.0, 4200.0),), 4.0, DiagnosticsSettings(first_natural_hz=31.0),
+              post=clip_plane("disk_b", 40.0))
+    assert set(settled(out)) == {"oil_whip+rub"}
+    assert out[-1].status("condition").level == Level.ERROR
+
+
+def test_every_finding_carries_the_evidence_a_person_needs():
+    out = run(planes(disk_c=(ONE_X, Component(order=0.45, forward_um=30.0))), ((0.0, 3600.0),), 2.0)
+    for f in out[-1].verdict.findings:
+        for key in EVIDENCE_KEYS:
+            assert key in f.evidence, (f.condition, key)
+    whirl = out[-1].status("oil whirl").values
+    assert float(whirl["ratio_to_1x"]) == pytest.approx(0.45, abs=0.01)
+    assert float(whirl["whirl_ratio_max"]) == RuleThresholds().whirl_ratio_max
+    assert whirl["window_revolutions"] == "32"
+
+
+# ------------------------------------------------------------------------------ debounce
+def verdict_with(*present: str) -> Verdict:
+    return Verdict(findings=tuple(Finding(c, c in present, f"{c}?") for c in CONDITIONS))
+
+
+def test_debouncer_needs_n_consecutive_windows_to_change():
+    d = Debouncer(3)
+    seq = ["", "oil_whirl", "", "oil_whirl", "oil_whirl", "oil_whirl", "", "oil_whirl", "", "", ""]
+    out = [d.apply(verdict_with(*( [s] if s else []))).condition for s in seq]
+    assert out == ["normal", "normal", "normal", "normal", "normal", "oil_whirl",
+                   "oil_whirl", "oil_whirl", "oil_whirl", "oil_whirl", "normal"]
+
+
+def test_debounce_is_per_condition_and_unknown_resets():
+    d = Debouncer(2)
+    for _ in range(2):
+        d.apply(verdict_with("oil_whip"))
+    assert d.apply(verdict_with("oil_whip", "rub")).condition == "oil_whip"
+    assert d.apply(verdict_with("oil_whip", "rub")).condition == "oil_whip+rub"
+    assert d.apply(Verdict.unknown("no keyphasor")).condition == "unknown"
+    assert d.apply(verdict_with("oil_whip")).condition == "normal"
+
+
+class Flicker:
+    """A user classifier (object with update) that claims whirl every other window."""
+
+    def __init__(self) -> None:
+        self.n = 0
+
+    def update(self, features) -> Verdict:
+        self.n += 1
+        return verdict_with("oil_whirl") if self.n % 2 else verdict_with()
+
+
+def test_pipeline_debounce_prevents_flicker():
+    motions = planes()
+    steady = run(motions, ((0.0, 3300.0),), 4.0, classifier=Flicker)
+    assert set(a.condition for a in steady) == {"normal"}
+    raw = run(motions, ((0.0, 3300.0),), 4.0, DiagnosticsSettings(debounce_windows=1), classifier=Flicker)
+    assert {a.condition for a in raw} == {"normal", "oil_whirl"}
+
+
+# ------------------------------------------------------------------------------ interface
+def test_stateless_function_classifier_gets_context_and_history():
+    seen = []
+
+    def classify(features, context: ClassifierContext) -> Verdict:
+        seen.append((features.time_s, len(context.history), context.thresholds.whirl_ratio_max))
+        return verdict_with("rub")
+
+    out = run(planes(), ((0.0, 3300.0),), 3.0, DiagnosticsSettings(debounce_windows=1), classifier=classify)
+    assert [a.condition for a in out] == ["rub"] * len(out)
+    assert [h for _, h, _ in seen] == list(range(len(seen)))
+    assert all(r == RuleThresholds().whirl_ratio_max for _, _, r in seen)
+
+
+def test_rule_classifier_equals_its_function():
+    out = run(planes(disk_c=(ONE_X, Component(order=0.45, forward_um=30.0))), ((0.0, 3600.0),), 2.0)
+    features = out[-1].features
+    a = RuleClassifier().update(features)
+    b = classify_rules(features, ClassifierContext(RuleThresholds()))
+    assert a.condition == b.condition == "oil_whirl"
+
+
+def test_load_classifier_accepts_functions_and_classes_and_names_errors():
+    assert isinstance(load_classifier("rotor_diagnostics.classifier:classify_rules"), FunctionClassifier)
+    assert isinstance(load_classifier("rotor_diagnostics.classifier:RuleClassifier"), RuleClassifier)
+    with pytest.raises(ValueError, match="expected 'module:name'"):
+        load_classifier("classify_rules")
+    with pytest.raises(ValueError, match="has no 'nope'"):
+        load_classifier("rotor_diagnostics.classifier:nope")
+    with pytest.raises(ValueError, match="cannot import"):
+        load_classifier("no_such_module_here:classify")
+    with pytest.raises(TypeError):
+        as_classifier(42)
+
+
+def test_a_classifier_returning_something_else_is_a_type_error():
+    with pytest.raises(TypeError, match="not a Verdict"):
+        run(planes(), ((0.0, 3300.0),), 1.0, classifier=lambda features, context: "rub")
+
+
+def test_rule_thresholds_validation_names_the_field():
+    with pytest.raises(SettingsError, match=r"RuleThresholds.whirl_ratio_max = 0.3 is outside"):
+        replace(RuleThresholds(), whirl_ratio_max=0.3).validate()
+    with pytest.raises(SettingsError, match="rub_min_indicators"):
+        replace(RuleThresholds(), rub_min_indicators=0).validate()
+    RuleThresholds().validate()
