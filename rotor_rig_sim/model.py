@@ -124,18 +124,73 @@ def _station_acceleration(s: np.ndarray, p: np.ndarray, i: int, fx: float, fy: f
 
 
 @njit(cache=True)
+def station_force(i: int, x: float, y: float, vx: float, vy: float, omega: float,
+                  p: np.ndarray) -> tuple[float, float]:
+    """The state-dependent nonlinear force on station i: oil film at A/D, rub at B/C (N)."""
+    if i == 0 or i == 3:
+        fx, fy, _ = oil_film_force(x, y, vx, vy, omega, p[P_FILM], p[P_CLEARANCE],
+                                   p[P_CONTACT_RATIO], p[P_CONTACT_K])
+        return fx, fy
+    offset = i - 1
+    return rub_force(x, y, vx, vy, omega, p[P_RUB_DELTA_B + offset], p[P_RUB_K], p[P_RUB_F],
+                     p[P_DISK_RADIUS])
+
+
+@njit(cache=True)
 def rhs(t: float, s: np.ndarray, p: np.ndarray, ds: np.ndarray) -> None:
     """ds = d(state)/dt for state s at time t (model.md, dimensional form)."""
     omega, omega_dot = speed_at(t, p)
     theta = s[THETA]
-    for i in (0, 3):  # journals A and D: oil film
-        bx, by, _ = oil_film_force(s[i], s[4 + i], s[8 + i], s[12 + i], omega,
-                                   p[P_FILM], p[P_CLEARANCE], p[P_CONTACT_RATIO], p[P_CONTACT_K])
-        _station_acceleration(s, p, i, bx, by, ds)
-    for i in (1, 2):  # disks B and C: unbalance and rub
-        offset = i - 1
-        ux, uy = unbalance_force(p[P_MB_B + offset], theta + p[P_PHASE_B + offset], omega, omega_dot)
-        rx, ry = rub_force(s[i], s[4 + i], s[8 + i], s[12 + i], omega, p[P_RUB_DELTA_B + offset],
-                           p[P_RUB_K], p[P_RUB_F], p[P_DISK_RADIUS])
-        _station_acceleration(s, p, i, ux + rx, uy + ry, ds)
+    for i in range(4):
+        fx, fy = station_force(i, s[i], s[4 + i], s[8 + i], s[12 + i], omega, p)
+        if i == 1 or i == 2:   # disks: unbalance
+            offset = i - 1
+            ux, uy = unbalance_force(p[P_MB_B + offset], theta + p[P_PHASE_B + offset], omega, omega_dot)
+            fx += ux
+            fy += uy
+        _station_acceleration(s, p, i, fx, fy, ds)
     ds[THETA] = omega
+
+
+@njit(cache=True)
+def acceleration_jacobian(t: float, s: np.ndarray, p: np.ndarray, d_pos: np.ndarray,
+                          d_vel: np.ndarray) -> None:
+    """∂(accelerations)/∂(positions) and ∂/∂(velocities), both 8×8, at state s.
+
+    The shaft and damper parts are exact; the station forces are differentiated by central
+    differences (each depends only on its own station's position and velocity). The
+    unbalance's dependence on θ is left out: a W-method tolerates an approximate Jacobian.
+    """
+    omega, _ = speed_at(t, p)
+    d_pos[:, :] = 0.0
+    d_vel[:, :] = 0.0
+    clearance = p[P_CLEARANCE]
+    for i in range(4):
+        inv_m = 1.0 / p[P_MASS + i]
+        for j in range(4):
+            d_pos[i, j] = -p[P_K + 4 * i + j] * inv_m
+            d_pos[4 + i, 4 + j] = -p[P_K + 4 * i + j] * inv_m
+        d_vel[i, i] = -p[P_DAMP + i] * inv_m
+        d_vel[4 + i, 4 + i] = -p[P_DAMP + i] * inv_m
+        x, y, vx, vy = s[i], s[4 + i], s[8 + i], s[12 + i]
+        if (i == 1 or i == 2) and math.hypot(x, y) < 0.98 * p[P_RUB_DELTA_B + i - 1]:
+            continue   # a disk clear of its stator: no force to differentiate
+        dx = 1e-7 * clearance
+        dv = 1e-7 * clearance * max(omega, 50.0)
+        for k in range(4):
+            step = dx if k < 2 else dv
+            e0 = step if k == 0 else 0.0
+            e1 = step if k == 1 else 0.0
+            e2 = step if k == 2 else 0.0
+            e3 = step if k == 3 else 0.0
+            fxp, fyp = station_force(i, x + e0, y + e1, vx + e2, vy + e3, omega, p)
+            fxm, fym = station_force(i, x - e0, y - e1, vx - e2, vy - e3, omega, p)
+            gx = (fxp - fxm) / (2.0 * step) * inv_m
+            gy = (fyp - fym) / (2.0 * step) * inv_m
+            column = i if k % 2 == 0 else 4 + i
+            if k < 2:
+                d_pos[i, column] += gx
+                d_pos[4 + i, column] += gy
+            else:
+                d_vel[i, column] += gx
+                d_vel[4 + i, column] += gy

@@ -13,7 +13,7 @@ from dataclasses import asdict, dataclass, fields, replace
 import numpy as np
 
 from .config import RigConfig
-from .integrator import STAT_FORCED, STAT_REJECTED, STAT_STEPS, integrate_samples
+from .integrator import STAT_FORCED, STAT_REJECTED, STAT_STEPS, integrate_samples, integrate_samples_stiff
 from .model import N_STATE, P_CLEARANCE, P_CONTACT_RATIO, P_RUB_DELTA_B, THETA, build_parameters, \
     set_speed_profile, speed_at
 from .probe_layout import ProbeBlock
@@ -22,6 +22,16 @@ RPM_TO_RAD_S = math.pi / 30.0
 TWO_PI = 2.0 * math.pi
 DEFAULT_TOLERANCE = 1e-6
 MAX_STEP_S = 1e-3
+
+# The two integrators and the relative cost of one of their steps (measured: DP5 is six
+# right-hand sides; ROS34PW2 four plus a Jacobian and an 8×8 LU).
+INTEGRATORS = (integrate_samples, integrate_samples_stiff)
+STEP_COST = (1.0, 2.4)
+# Every this many blocks the other integrator tries the block on a budget of 80 % of the
+# current one's cost; it takes over if it finishes within it. Decisions use step counts
+# only, so runs stay deterministic.
+PROBE_EVERY_BLOCKS = 25
+PROBE_MIN_STEPS = 40
 
 
 class ParameterError(ValueError):
@@ -152,7 +162,10 @@ class RigSimulator:
 
         self._rng = np.random.default_rng(self.seed)
         self._sample_index = 0
-        self._h = self.sample_dt
+        self._h = [self.sample_dt, self.sample_dt]
+        self._method = 0
+        self._last_steps = 0
+        self._blocks_since_probe = 0
         self._stats = np.zeros(3, dtype=np.int64)
         omega = self.parameters.speed_rpm * RPM_TO_RAD_S if at_speed else 0.0
         self._p = self._build(self.parameters, omega)
@@ -213,8 +226,7 @@ class RigSimulator:
         steps_before = self._stats.copy()
         saved_state = self._state.copy()
         try:
-            self._h = integrate_samples(self._state, t0, self.sample_dt, n_samples, self._p, self._h,
-                                        self.tolerance, self.max_step, samples, self._stats)
+            self._integrate(t0, n_samples, samples)
         except FloatingPointError:
             # Cannot happen with bounded forces; if it does, restart from equilibrium rather
             # than publish a non-finite value.
@@ -233,6 +245,36 @@ class RigSimulator:
         self._state[THETA] -= turns * TWO_PI
         self._last_turn = math.floor(samples[-1, THETA] / TWO_PI) - turns
         return block, self._ground_truth(samples, self._stats - steps_before)
+
+    def _integrate(self, t0: float, n_samples: int, samples: np.ndarray) -> None:
+        """Integrate one block with whichever integrator is cheaper for the motion now.
+
+        Explicit DP5(4) wins for smooth motion and impacts; the linearly implicit ROS34PW2
+        wins by 10–25× when a journal orbits near the shell and its squeeze film makes the
+        equations stiff (oil whirl and whip at high eccentricity).
+        """
+        self._blocks_since_probe += 1
+        if self._blocks_since_probe >= PROBE_EVERY_BLOCKS and self._last_steps >= PROBE_MIN_STEPS:
+            self._blocks_since_probe = 0
+            other = 1 - self._method
+            budget = int(0.8 * self._last_steps * STEP_COST[self._method] / STEP_COST[other])
+            trial = self._state.copy()
+            stats = np.zeros(3, dtype=np.int64)
+            h = INTEGRATORS[other](trial, t0, self.sample_dt, n_samples, self._p, self._h[other],
+                                   self.tolerance, self.max_step, samples, stats, budget)
+            if h > 0.0:
+                self._method = other
+                self._h[other] = h
+                self._state[:] = trial
+                self._stats += stats
+                self._last_steps = int(stats[STAT_STEPS])
+                return
+        before = int(self._stats[STAT_STEPS])
+        method = self._method
+        self._h[method] = INTEGRATORS[method](self._state, t0, self.sample_dt, n_samples, self._p,
+                                              self._h[method], self.tolerance, self.max_step,
+                                              samples, self._stats, -1)
+        self._last_steps = int(self._stats[STAT_STEPS]) - before
 
     def _probe_signals(self, samples: np.ndarray) -> np.ndarray:
         """Probe displacements in µm, channel order x_A, y_A, x_B, …: positions plus noise."""

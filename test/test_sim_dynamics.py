@@ -9,7 +9,7 @@ import pytest
 from rotor_rig_sim import linear
 from rotor_rig_sim.config import load_config
 from rotor_rig_sim.forces import oil_film_force
-from rotor_rig_sim.integrator import integrate_samples
+from rotor_rig_sim.integrator import integrate_samples, integrate_samples_stiff
 from rotor_rig_sim.model import N_STATE, build_parameters
 from rotor_rig_sim.simulator import LiveParameters, RigSimulator
 from rotor_rig_sim.sweep import point_parameters, run_sweep
@@ -111,7 +111,7 @@ def test_linear_stability_threshold_separates_decay_from_growth(paper_rig):
 
 
 def test_halving_the_step_changes_a_one_second_response_by_less_than_a_thousandth_of_c(test_rig):
-    """Tolerance / 32 halves the DP5 step (error ∝ h⁵)."""
+    """Tolerance / 32 halves a DP5 step (local error ∝ h⁵)."""
     params = LiveParameters.from_config(test_rig, speed_rpm=1800.0)
     final = []
     for tolerance in (1e-6, 1e-6 / 32):
@@ -120,6 +120,37 @@ def test_halving_the_step_changes_a_one_second_response_by_less_than_a_thousandt
         final.append(np.hstack(blocks))
     difference_m = np.abs(final[0] - final[1]).max() * 1e-6
     assert difference_m < 1e-3 * test_rig.bearing.clearance_m
+
+
+@pytest.fixture(scope="module")
+def whirling(test_rig):
+    """The test rig after 2 s at 3000 r/min: whirl developed, journals near the shell."""
+    sim = RigSimulator(test_rig, LiveParameters.from_config(test_rig, speed_rpm=3000.0))
+    for _ in range(100):
+        sim.advance(200)
+    assert np.abs(sim.state[:8]).max() > 0.5 * test_rig.bearing.clearance_m
+    return sim
+
+
+def integrate_from(sim, integrate, tolerance, n):
+    state = sim.state
+    out = np.empty((n, N_STATE))
+    integrate(state, sim.time_s, 1e-4, n, sim._p, 1e-5, tolerance, 1e-3, out, np.zeros(3, np.int64), -1)
+    return out[:, :8]
+
+
+def test_halving_the_stiff_step_changes_a_one_second_whirl_by_less_than_a_thousandth_of_c(test_rig, whirling):
+    """Tolerance / 16 halves a ROS34PW2 step (local error ∝ h⁴)."""
+    coarse = integrate_from(whirling, integrate_samples_stiff, 1e-6, 10000)
+    fine = integrate_from(whirling, integrate_samples_stiff, 1e-6 / 16, 10000)
+    assert np.abs(coarse - fine).max() < 1e-3 * test_rig.bearing.clearance_m
+
+
+def test_stiff_and_explicit_integrators_agree_in_oil_whirl(test_rig, whirling):
+    """ROS34PW2 against a tight DP5 reference from the same whirling state."""
+    reference = integrate_from(whirling, integrate_samples, 1e-9, 2000)
+    stiff = integrate_from(whirling, integrate_samples_stiff, 1e-7, 2000)
+    assert np.abs(reference - stiff).max() < 1e-3 * test_rig.bearing.clearance_m
 
 
 def test_adaptive_and_fixed_step_integrators_give_the_same_response(paper_rig):

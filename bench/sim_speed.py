@@ -1,0 +1,175 @@
+"""Simulator speed: simulated seconds per wall second at 10 kHz output, and the ratio to a
+straightforward scipy `solve_ivp` implementation of the same equations at the same accuracy.
+
+Run: .venv/bin/python bench/sim_speed.py  (one core; numba compile time excluded)
+
+Both are timed in this process, on the same operating points, so the ratio is robust to a
+noisy machine; absolute figures vary with it.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import os
+import sys
+import time
+from dataclasses import replace
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+
+from rotor_rig_sim import linear  # noqa: E402
+from rotor_rig_sim.config import RigConfig, load_config  # noqa: E402
+from rotor_rig_sim.simulator import LiveParameters, RigSimulator  # noqa: E402
+
+BLOCK = 200                      # 20 ms blocks at 10 kHz, as the node publishes
+CASES = [                        # (config, speed r/min, regime)
+    ("test_rig.yaml", 1800.0, "below threshold, 1X"),
+    ("test_rig.yaml", 3000.0, "oil whirl"),
+    ("test_rig.yaml", 4000.0, "oil whip"),
+    ("paper_rig.yaml", 700.0 * 30 / math.pi, "oil whirl + rub"),
+    ("paper_rig.yaml", 1400.0 * 30 / math.pi, "oil whip + rub"),
+]
+
+
+def python_rhs(config: RigConfig, omega: float, live: LiveParameters):
+    """The model.md equations written plainly in Python (constant speed), for solve_ivp."""
+    m = np.array(config.mass_kg)
+    c = np.array(config.damping_n_s_per_m)
+    k = config.stiffness_matrix()
+    b = config.bearing
+    coefficient, clearance = b.film_coefficient_n_s, b.clearance_m
+    delta = [math.inf, live.rub_clearance if math.isfinite(config.rub.clearance_m["disk_c"]) else math.inf]
+    if math.isfinite(config.rub.clearance_m["disk_b"]):
+        delta[0] = live.rub_clearance
+    mb = [m[1] * live.disk1_eccentricity, m[2] * live.disk2_eccentricity]
+    phase = [math.radians(config.unbalance_phase_deg[d]) for d in ("disk_b", "disk_c")]
+    kc, f, radius, g = live.stator_stiffness, live.rub_friction, config.rub.disk_radius_m, config.gravity_m_per_s2
+
+    def film(x, y, vx, vy):
+        x, y = x / clearance, y / clearance
+        ecc = math.hypot(x, y)
+        extra = (0.0, 0.0)
+        if ecc > b.contact_eccentricity_ratio:
+            s = b.contact_eccentricity_ratio / ecc
+            push = b.contact_stiffness_n_per_m * (ecc - b.contact_eccentricity_ratio) * clearance / ecc
+            extra = (-push * x, -push * y)
+            x, y = x * s, y * s
+        ux, uy = omega * x - 2 * vy / clearance, omega * y + 2 * vx / clearance
+        rho = math.hypot(ux, uy)
+        alpha = math.atan2(uy, ux) - math.pi
+        q = 1 - x * x - y * y
+        u = y * math.cos(alpha) - x * math.sin(alpha)
+        gg = 2 / math.sqrt(q) * (math.pi / 2 + math.atan(u / math.sqrt(q)))
+        v = (2 + u * gg) / q
+        s_ = x * math.cos(alpha) + y * math.sin(alpha)
+        ss = s_ / (1 - s_ * s_)
+        fx = -coefficient * rho / q * (3 * x * v - math.sin(alpha) * gg - 2 * math.cos(alpha) * ss)
+        fy = -coefficient * rho / q * (3 * y * v + math.cos(alpha) * gg - 2 * math.sin(alpha) * ss)
+        return fx + extra[0], fy + extra[1]
+
+    def rub(x, y, vx, vy, d):
+        r = math.hypot(x, y)
+        if r <= d:
+            return 0.0, 0.0
+        normal = kc * (r - d)
+        nx, ny = x / r, y / r
+        t = f * normal * math.tanh((omega * radius - vx * ny + vy * nx) / 0.01)
+        return -normal * nx + t * ny, -normal * ny - t * nx
+
+    def rhs(t, s):
+        X, Y, VX, VY, theta = s[0:4], s[4:8], s[8:12], s[12:16], s[16]
+        fx = np.zeros(4)
+        fy = -m * g
+        for i in (0, 3):
+            a, bb = film(X[i], Y[i], VX[i], VY[i])
+            fx[i] += a
+            fy[i] += bb
+        for j, i in enumerate((1, 2)):
+            fx[i] += mb[j] * omega ** 2 * math.cos(theta + phase[j])
+            fy[i] += mb[j] * omega ** 2 * math.sin(theta + phase[j])
+            a, bb = rub(X[i], Y[i], VX[i], VY[i], delta[j])
+            fx[i] += a
+            fy[i] += bb
+        ax = (fx - c * VX - k @ X) / m
+        ay = (fy - c * VY - k @ Y) / m
+        return np.concatenate([VX, VY, ax, ay, [omega]])
+
+    return rhs
+
+
+WARM_UP_S = 2.0      # let whirl/whip develop: the timed motion is the steady regime
+TIMED_S = 2.0
+COMPARE_S = 0.04     # accuracy and baseline window (solve_ivp is slow)
+
+
+def warmed_up(config: RigConfig, params: LiveParameters) -> RigSimulator:
+    sim = RigSimulator(config, params)
+    for _ in range(int(round(WARM_UP_S * config.probes.sample_rate_hz / BLOCK))):
+        sim.advance(BLOCK)
+    return sim
+
+
+def run_blocks(sim: RigSimulator, seconds: float) -> tuple[float, np.ndarray]:
+    """Advance `seconds` in 20 ms blocks: (simulated s per wall s, probe trace in µm)."""
+    n = int(round(seconds * sim.config.probes.sample_rate_hz / BLOCK))
+    start = time.perf_counter()
+    blocks = [sim.advance(BLOCK)[0].displacement_um for _ in range(n)]
+    return seconds / (time.perf_counter() - start), np.hstack(blocks)
+
+
+def baseline(sim: RigSimulator, seconds: float, rtol: float) -> tuple[float, np.ndarray]:
+    """solve_ivp (RK45) from the simulator's current state, sampled at 10 kHz."""
+    params = sim.parameters
+    omega = params.speed_rpm * math.pi / 30
+    dt = sim.sample_dt
+    t0 = sim.time_s
+    t_eval = t0 + np.arange(int(round(seconds / dt))) * dt
+    rhs = python_rhs(sim.config, omega, params)
+    start = time.perf_counter()
+    sol = solve_ivp(rhs, (t0, t_eval[-1]), sim.state, method="RK45", t_eval=t_eval, rtol=rtol,
+                    atol=rtol * sim.config.bearing.clearance_m)
+    elapsed = time.perf_counter() - start
+    order = [0, 4, 1, 5, 2, 6, 3, 7]
+    return seconds / elapsed, sol.y[order] * 1e6
+
+
+def main() -> None:
+    os.environ.setdefault("NUMBA_NUM_THREADS", "1")
+    print("Simulator speed at 10 kHz output, one core (RigSimulator.advance, 20 ms blocks)\n")
+    print(f"{'config':<15}{'speed r/min':>12}  {'regime':<22}{'sim s / wall s':>15}{'error um':>10}"
+          f"{'solve_ivp x':>12}{'baseline err':>13}")
+    rows = []
+    for name, rpm, regime in CASES:
+        config = load_config(name)
+        params = replace(LiveParameters.from_config(config, speed_rpm=rpm), probe_noise_um=0.0)
+        sim = warmed_up(config, params)
+        snapshot = copy.deepcopy(sim)
+        ours, _ = run_blocks(sim, TIMED_S)
+        exact = copy.deepcopy(snapshot)
+        exact.tolerance = 1e-10
+        truth = run_blocks(exact, COMPARE_S)[1]
+        error = np.abs(run_blocks(copy.deepcopy(snapshot), COMPARE_S)[1] - truth).max()
+        # Loosest baseline tolerance (from a decade ladder) that is at least as accurate as ours.
+        for rtol in (1e-5, 1e-6, 1e-7, 1e-8, 1e-9):
+            base_speed, base_trace = baseline(snapshot, COMPARE_S, rtol)
+            base_error = np.abs(base_trace - truth).max()
+            if base_error <= max(error, 1e-3):
+                break
+        ratio = ours / base_speed
+        rows.append((ours, ratio))
+        print(f"{config.name:<15}{rpm:>12.0f}  {regime:<22}{ours:>15.0f}{error:>10.4f}{ratio:>12.0f}"
+              f"{base_error:>13.4f}", flush=True)
+    worst_rt = min(r[0] for r in rows)
+    worst_ratio = min(r[1] for r in rows)
+    print(f"\nslowest case: {worst_rt:.0f}x real time (target >= 50x); "
+          f"smallest ratio to solve_ivp: {worst_ratio:.0f}x (target >= 100x)")
+    threshold = linear.stability_threshold(load_config("test_rig.yaml"), 500.0)
+    print(f"(test_rig linear whirl threshold {threshold.speed_rpm:.0f} r/min, ratio {threshold.whirl_ratio:.2f})")
+
+
+if __name__ == "__main__":
+    main()
