@@ -164,15 +164,3 @@ def _replace(live: LiveParameters, name: str, value: float) -> LiveParameters:
     if not hasattr(live, name):
         raise ValueError(f"unknown sweep parameter {name!r}")
     return replace(live, **{name: value})
-
-
-def full_spectrum(x: np.ndarray, y: np.ndarray, sample_rate: float) -> tuple[np.ndarray, np.ndarray]:
-    """Full spectrum of z = x + j·y: (frequency, amplitude) with a Hann window, amplitude-corrected.
-
-    A circular forward orbit of radius A at frequency f shows amplitude A at +f.
-    """
-    z = (x - x.mean()) + 1j * (y - y.mean())
-    window = np.hanning(z.size)
-    spectrum = np.fft.fftshift(np.fft.fft(z * window)) / window.sum()
-    freq = np.fft.fftshift(np.fft.fftfreq(z.size, 1.0 / sample_rate))
-    return freq, np.abs(spectrum)
