@@ -187,3 +187,47 @@ def stability_threshold(config: RigConfig, omega_max: float, n_scan: int = 60) -
             return None
     mode = modes(config, onset).least_stable
     return StabilityThreshold(onset, mode.imag / (2.0 * math.pi))
+
+
+def main(argv: list[str] | None = None) -> int:
+    """`python -m rotor_rig_sim.linear CONFIG [MAX_RPM]`: modes and whirl threshold of a rig."""
+    import argparse  # noqa: PLC0415
+    import sys  # noqa: PLC0415
+
+    from .config import ConfigError, load_config  # noqa: PLC0415
+
+    parser = argparse.ArgumentParser(prog="python -m rotor_rig_sim.linear", description=main.__doc__)
+    parser.add_argument("config", help="rig configuration YAML (a path, or a name in config/)")
+    parser.add_argument("max_rpm", nargs="?", type=float, default=None,
+                        help="highest speed to analyse, r/min (default: 4 x the first rigid-support frequency)")
+    args = parser.parse_args(argv)
+    try:
+        config = load_config(args.config)
+    except ConfigError as error:
+        print(f"error: {error}", file=sys.stderr)
+        return 2
+    rigid = rigid_support_frequencies_hz(config)
+    max_rad_s = (args.max_rpm / RAD_S_TO_RPM) if args.max_rpm else 4.0 * 2.0 * math.pi * rigid[0]
+    print(f"{config.name}: natural frequencies on rigid supports "
+          + ", ".join(f"{f:.1f} Hz ({f * 60:.0f} r/min)" for f in rigid))
+    print(f"\n{'speed r/min':>12} {'eps A':>6} {'eps D':>6}  lowest modes with damping ratio < 0.5: Hz (growth 1/s)")
+    for omega in np.linspace(max_rad_s / 8, max_rad_s, 8):
+        z = static_equilibrium(config, omega)
+        eps = [math.hypot(z[j], z[4 + j]) / config.bearing.clearance_m for j in (0, 3)]
+        m = modes(config, omega)
+        lightly_damped = np.abs(m.eigenvalues.real) < 0.5 * np.abs(m.eigenvalues)   # ζ < 0.5
+        lowest = "  ".join(f"{f:6.1f} ({g:+7.1f})" for f, g in
+                           zip(m.frequencies_hz[lightly_damped][:3], m.growth_rates[lightly_damped][:3]))
+        print(f"{omega * RAD_S_TO_RPM:12.0f} {eps[0]:6.3f} {eps[1]:6.3f}  {lowest}")
+    threshold = stability_threshold(config, max_rad_s)
+    if threshold is None:
+        print(f"\nstable up to {max_rad_s * RAD_S_TO_RPM:.0f} r/min")
+    else:
+        print(f"\nlinear stability threshold (onset of oil whirl): {threshold.speed_rpm:.0f} r/min "
+              f"({threshold.omega_rad_s:.0f} rad/s), whirl at {threshold.whirl_frequency_hz:.1f} Hz = "
+              f"{threshold.whirl_ratio:.2f}X")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
