@@ -37,7 +37,7 @@ class BufferSettings:
     """Limits of the buffer and of the probe checks (SI units, µm for displacement)."""
 
     capacity_s: float = 8.0
-    probe_range_um: float = 2000.0
+    probe_range_um: float = 10_000.0
     flatline_std_um: float = 1e-3
     flatline_window_s: float = 0.2
     max_nan_fraction: float = 0.01

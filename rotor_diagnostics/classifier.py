@@ -29,11 +29,14 @@ passes every verdict through a `Debouncer`, so user classifiers are scored on eq
   tracks speed (whirl); |slope| ≤ `trend_fixed_max_slope` means it is fixed in Hz (whip).
   Judged only with ≥ `trend_min_points` sightings spanning ≥ `trend_min_speed_span` of speed.
 - *oil whip*: the line counts, does not track speed, and either lies within
-  `whip_fn_tolerance` of the first natural frequency f_n with speed ≥
-  `whip_min_speed_factor` × f_n, or (f_n unknown or matched) is fixed in Hz with a ratio
-  ≤ `whip_max_ratio`.
-- *oil whirl*: the line counts, is not whip, is not fixed in Hz, and its ratio lies in
-  [`whirl_ratio_min`, `whirl_ratio_max`].
+  `whip_fn_tolerance` of the first natural frequency f_n (speed ≥ `whip_min_speed_factor`
+  × f_n and ratio ≤ `whip_max_ratio`, or fixed in Hz), or — f_n unknown — is fixed in Hz
+  with a ratio ≤ `whip_max_ratio`. The ratio condition is what separates whip from a whirl
+  near ½X that is merely approaching f_n.
+- *oil whirl*: the line counts, is not whip, is not fixed in Hz, is not locked at exactly
+  ½X (within `exact_order_tolerance`, or two stationary keyphasor dots: that is a rub
+  subharmonic), and its ratio lies in [`whirl_ratio_min`, `whirl_ratio_max`]. In the rig
+  model whirl runs at 0.49–0.5X, so the upper limit is ½X itself.
 - *rub* (each of `rub_stations` with valid probes and a 1X of at least `rub_min_1x_um`,
   below which the orbit is noise): partial when at least `rub_min_indicators` of: harmonics ((2X²+3X²)^½/1X ≥ `rub_harmonic_ratio`), exact
   subharmonic (½X or ⅓X within `exact_order_tolerance` and ≥ `rub_subharmonic_ratio` × 1X,
@@ -136,19 +139,19 @@ class RuleThresholds:
     subsync_min_ratio_to_1x: float = 0.1
     subsync_min_snr: float = 8.0
     whirl_ratio_min: float = 0.38
-    whirl_ratio_max: float = 0.49
+    whirl_ratio_max: float = 0.5
     whip_max_ratio: float = 0.48
-    whip_fn_tolerance: float = 0.08
+    whip_fn_tolerance: float = 0.12
     whip_min_speed_factor: float = 1.8
-    trend_tracks_min_slope: float = 0.7
-    trend_fixed_max_slope: float = 0.3
-    trend_min_points: int = 5
-    trend_min_speed_span: float = 0.04
+    trend_tracks_min_slope: float = 0.75
+    trend_fixed_max_slope: float = 0.4
+    trend_min_points: int = 4
+    trend_min_speed_span: float = 0.02
     rub_stations: tuple[str, ...] = ("disk_b", "disk_c")
     rub_min_1x_um: float = 1.0
     rub_harmonic_ratio: float = 0.1
     rub_subharmonic_ratio: float = 0.1
-    exact_order_tolerance: float = 0.008
+    exact_order_tolerance: float = 0.002
     rub_reverse_fraction: float = 0.4
     rub_flattening: float = 0.06
     rub_near_clearance_fraction: float = 0.02
@@ -362,6 +365,10 @@ def _whirl_whip(features: WindowFeatures, plane: PlaneFeatures,
         "trend_speed_span": trend.speed_span,
         **th.as_evidence(_SUBSYNC_THRESHOLDS),
     }
+    for station, other in features.planes.items():
+        if station.startswith("bearing"):
+            # shaft centreline at the bearing: whirl prefers a journal near the centre
+            evidence[f"{station}_dc_radius_um"] = math.hypot(other.dc_x_um, other.dc_y_um)
     if line is None or line.amplitude_um < needed_um:
         what = "no forward sub-synchronous line" if line is None else \
             f"strongest forward sub-synchronous line {line.amplitude_um:.3g} µm"
@@ -370,14 +377,18 @@ def _whirl_whip(features: WindowFeatures, plane: PlaneFeatures,
     ratio = line.ratio_to_1x
     near_fn = fn is not None and abs(line.frequency_hz - fn) <= th.whip_fn_tolerance * fn
     fast = fn is not None and f1x >= th.whip_min_speed_factor * fn
+    below_half = ratio <= th.whip_max_ratio
+    locked_half = abs(ratio - 0.5) <= th.exact_order_tolerance or plane.orbit.keyphasor_dots == 2
     evidence["near_first_natural"] = near_fn
+    evidence["locked_half_x"] = locked_half
     if tracks:
         whip = False
     elif fn is not None:
-        whip = near_fn and (fast or (fixed and ratio <= th.whip_max_ratio))
+        whip = near_fn and ((fast and below_half) or fixed)
     else:
-        whip = fixed and ratio <= th.whip_max_ratio
-    whirl = (not whip) and (not fixed) and th.whirl_ratio_min <= ratio <= th.whirl_ratio_max
+        whip = fixed and below_half
+    whirl = (not whip) and (not fixed) and (not locked_half) and \
+        th.whirl_ratio_min <= ratio <= th.whirl_ratio_max
     desc = (f"forward line {line.frequency_hz:.2f} Hz = {ratio:.3f}X, {line.amplitude_um:.3g} µm "
             f"(1X {one_um:.3g} µm) at {features.speed_rpm:.0f} r/min, trend {trend_word}")
     fn_txt = f"f_n {fn:.2f} Hz ({features.first_natural_source})" if fn is not None else "f_n unknown"
@@ -461,6 +472,12 @@ def _rub_case(plane: PlaneFeatures, features: WindowFeatures, th: RuleThresholds
         "keyphasor_dots": dots, "reverse_energy_fraction": plane.reverse_energy_fraction,
         "flattening": plane.orbit.flattening,
         "near_clearance_fraction": near if near is not None else float("nan"),
+        "half_x_um": plane.fractional_line(0.5).forward_um,
+        "three_halves_x_um": plane.fractional_line(1.5).forward_um,
+        "five_halves_x_um": plane.fractional_line(2.5).forward_um,
+        "third_x_um": plane.fractional_line(1.0 / 3.0).forward_um,
+        "reverse_forward_1x": plane.reverse_forward_1x,
+        "reverse_forward_2x": plane.reverse_forward_2x,
         "sufficient": len([i for i in indicators if i != "near_clearance"]) >= th.rub_min_indicators
         or near_hit,
     }

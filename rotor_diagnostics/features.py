@@ -270,19 +270,23 @@ def flattening(x_um: np.ndarray, y_um: np.ndarray, directions: int = 8) -> tuple
 
 def keyphasor_dots(x_dots_um: np.ndarray, y_dots_um: np.ndarray, scale_um: float,
                    tolerance: float, max_positions: int) -> int:
-    """Smallest period p ≤ `max_positions` with dot k ≈ dot k+p for every k, else 0.
+    """Smallest period p ≤ `max_positions` such that the dots of revolutions k, k+p, k+2p …
+    all lie within `tolerance`·`scale_um` of their mean, else 0.
 
-    Dots "coincide" within `tolerance`·`scale_um`. p distinct positions repeating every p
-    revolutions is the signature of an exact 1/p subharmonic.
+    p distinct positions repeating every p revolutions is the signature of an exact 1/p
+    subharmonic. Comparing every dot with its group's mean (not only with its neighbour)
+    rejects a line just off ½X, e.g. a whirl at 0.497X, whose dots drift slowly but surely.
     """
     if scale_um <= 0.0:
         return 0
     dots = x_dots_um + 1j * y_dots_um
     limit = tolerance * scale_um
     for p in range(1, max_positions + 1):
-        if dots.shape[0] <= 2 * p:
+        n = (dots.shape[0] // p) * p
+        if n < 3 * p:
             break
-        if np.max(np.abs(dots[p:] - dots[:-p])) <= limit:
+        groups = dots[:n].reshape(-1, p)
+        if np.max(np.abs(groups - groups.mean(axis=0))) <= limit:
             return p
     return 0
 

@@ -45,8 +45,13 @@ _CHECK_OF = {OIL_WHIRL: "oil whirl", OIL_WHIP: "oil whip", RUB: "rub"}
 class DiagnosticsSettings:
     """Everything the pipeline needs; `validate()` names any bad field, value and range.
 
-    Units: s, Hz, r/min; µm for displacement (zero-to-peak radii, except `*_pk_pk`-style
-    set-points `alert_um` / `danger_um`, which are peak-to-peak like the ISO zones).
+    Units: s, Hz, r/min; µm for displacement (zero-to-peak radii, except the set-points
+    `alert_um` / `danger_um`, which are peak-to-peak like the ISO zones).
+
+    `probe_range_um` defaults to 10 mm, beyond any motion the shipped rigs allow (bearing
+    clearance 1 mm, rub bar 2 mm), so by default it only catches broken data; set it to the
+    linear range of real probes. `first_natural_hz` None means: learn it from a run-up.
+    `rub_clearance_um` None means unknown (the near-clearance indicator is then off).
     """
 
     monitored_station: str = "disk_c"
@@ -58,7 +63,7 @@ class DiagnosticsSettings:
     buffer_s: float = 8.0
     keyphasor_delay_samples: float = 0.5
     keyphasor_timeout_s: float = 1.0
-    probe_range_um: float = 2000.0
+    probe_range_um: float = 10_000.0
     flatline_std_um: float = 1e-3
     flatline_window_s: float = 0.2
     max_nan_fraction: float = 0.01
@@ -331,6 +336,10 @@ class DiagnosticsPipeline:
         raw = self.classifier.update(features)
         if not isinstance(raw, Verdict):
             raise TypeError(f"classifier {self.classifier!r} returned {type(raw).__name__}, not a Verdict")
+        strange = [f.condition for f in raw.findings if f.condition not in CONDITIONS]
+        if strange:
+            raise ValueError(f"classifier {self.classifier!r} judged {', '.join(map(repr, strange))}; "
+                             f"conditions are {', '.join(CONDITIONS)}")
         verdict = self._debouncer.apply(raw)
         spectrum = None
         if monitored is not None:

@@ -58,11 +58,19 @@ def settled(out, skip: int = 3):
     return [a.condition for a in out[skip:]]
 
 
+def first_time(out, condition: str) -> float:
+    return next(a.time_s for a in out if a.condition == condition)
+
+
 @pytest.mark.parametrize("first_natural_hz", [31.0, None])
 def test_whirl_at_constant_ratio_on_a_ramp_is_whirl_never_whip(first_natural_hz):
+    """On 3600→4400 r/min 0.45X crosses 31 Hz: near f_n, but it keeps its ratio, so whirl."""
     out = run(planes(disk_c=(ONE_X, Component(order=0.45, forward_um=30.0))), RAMP, 16.0,
               DiagnosticsSettings(first_natural_hz=first_natural_hz))
-    assert set(settled(out)) == {"oil_whirl"}
+    conditions = [a.condition for a in out]
+    assert set(conditions) <= {"normal", "oil_whirl"}
+    assert first_time(out, "oil_whirl") < 4.0
+    assert set(a.condition for a in out if a.time_s >= 4.0) == {"oil_whirl"}
     ev = out[-1].verdict.finding("oil_whirl").evidence
     assert ev["ratio_to_1x"] == pytest.approx(0.45, abs=0.01)
     assert ev["trend"] == "tracks speed"
@@ -70,9 +78,13 @@ def test_whirl_at_constant_ratio_on_a_ramp_is_whirl_never_whip(first_natural_hz)
 
 
 def test_whip_at_constant_31_hz_on_a_ramp_is_whip_never_whirl():
+    """31 Hz is 0.52X at 3600 r/min and 0.42X at 4400: fixed in Hz at f_n, so whip."""
     out = run(planes(disk_c=(ONE_X, Component(frequency_hz=31.0, forward_um=50.0))), RAMP, 16.0,
               DiagnosticsSettings(first_natural_hz=31.0))
-    assert set(settled(out)) == {"oil_whip"}
+    conditions = [a.condition for a in out]
+    assert set(conditions) <= {"normal", "oil_whip"}
+    assert first_time(out, "oil_whip") < 4.0
+    assert set(a.condition for a in out if a.time_s >= 4.0) == {"oil_whip"}
     a = out[-1]
     ev = a.verdict.finding("oil_whip").evidence
     assert ev["frequency_hz"] == pytest.approx(31.0, abs=0.2)
@@ -86,7 +98,11 @@ def test_whip_without_a_known_natural_frequency_from_the_fixed_hz_trend():
     out = run(planes(disk_c=(ONE_X, Component(frequency_hz=31.0, forward_um=50.0))), RAMP, 16.0)
     conditions = [a.condition for a in out]
     assert "oil_whirl" not in conditions
-    assert conditions[-10:] == ["oil_whip"] * 10
+    # whip once the trend shows the line fixed in Hz and the ratio has fallen below 0.48:
+    # 31 Hz = 0.48X at 3875 r/min, reached at 5.5 s; then 3 windows of debounce
+    first = first_time(out, "oil_whip")
+    assert 5.5 < first < 7.5
+    assert set(a.condition for a in out if a.time_s >= first) == {"oil_whip"}
     assert out[-1].verdict.finding("oil_whip").evidence["first_natural_source"] == "none"
 
 

@@ -74,12 +74,13 @@ def test_out_of_range_bearing_probe_raises_probes_not_danger():
         d = block.displacement_um.copy()
         d[0] += 2500.0        # bearing_a_x beyond the probe range
         return type(block)(block.time_s, d, block.keyphasor)
-    a = run(120.0, post=broken)   # both bearings in zone D, but bearing_a's probe is not OK
+    a = run(120.0, post=broken, probe_range_um=2000.0)   # both bearings in zone D; bearing_a not OK
     assert a.status("probes").level == Level.ERROR
     assert "bearing_a_x out of range" in a.status("probes").message
     vib = a.status("vibration level")
     assert vib.values["bearing_a_basis"].startswith("probes not OK")
     assert vib.level == Level.ERROR and vib.message.startswith("DANGER: bearing_d")
-    both = run(120.0, post=lambda b: type(b)(b.time_s, b.displacement_um + 2500.0, b.keyphasor))
+    both = run(120.0, post=lambda b: type(b)(b.time_s, b.displacement_um + 2500.0, b.keyphasor),
+               probe_range_um=2000.0)
     assert both.status("vibration level").level == Level.STALE
     assert both.status("probes").level == Level.ERROR
