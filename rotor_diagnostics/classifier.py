@@ -38,12 +38,19 @@ passes every verdict through a `Debouncer`, so user classifiers are scored on eq
   subharmonic), and its ratio lies in [`whirl_ratio_min`, `whirl_ratio_max`]. In the rig
   model whirl runs at 0.49–0.5X, so the upper limit is ½X itself.
 - *rub* (each of `rub_stations` with valid probes and a 1X of at least `rub_min_1x_um`,
-  below which the orbit is noise): partial when at least `rub_min_indicators` of: harmonics ((2X²+3X²)^½/1X ≥ `rub_harmonic_ratio`), exact
+  below which the orbit is noise): partial when at least `rub_min_indicators` of:
+  harmonics ((2X² + 3X²)^½ / 1X ≥ `rub_harmonic_ratio`), exact
   subharmonic (½X or ⅓X within `exact_order_tolerance` and ≥ `rub_subharmonic_ratio` × 1X,
   or ≥ 2 stationary keyphasor dots), reverse energy ≥ `rub_reverse_fraction`, orbit
   flattening ≥ `rub_flattening`; or alone when ≥ `rub_near_clearance_fraction` of samples
   lie near a configured clearance. Full annular when the strongest reverse line is not a
   multiple of speed and ≥ `full_annular_reverse_ratio` × the strongest forward line.
+  A stator in permanent contact (the disk resting on it) leaves almost no spectral trace;
+  only the near-clearance indicator, which needs `rub_clearance_um`, sees it.
+
+Levels while present: oil whirl WARN, oil whip ERROR, partial rub WARN, full annular rub
+ERROR. A window where a line counts but neither whirl nor whip explains it adds a note; the
+pipeline then shows the condition check at WARN with the condition still `normal`.
 """
 
 from __future__ import annotations
@@ -215,7 +222,7 @@ class FunctionClassifier:
     """Adapts a stateless `classify(features, context)` function to the `Classifier` protocol."""
 
     def __init__(self, function: ClassifyFunction, thresholds: RuleThresholds | None = None,
-                 history_windows: int = 120) -> None:
+                 history_windows: int = 20) -> None:
         self.function = function
         self.thresholds = thresholds or RuleThresholds()
         self._history: deque[WindowFeatures] = deque(maxlen=history_windows)
