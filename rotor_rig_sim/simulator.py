@@ -27,11 +27,13 @@ MAX_STEP_S = 1e-3
 # right-hand sides; ROS34PW2 four plus a Jacobian and an 8×8 LU).
 INTEGRATORS = (integrate_samples, integrate_samples_stiff)
 STEP_COST = (1.0, 2.4)
-# Every this many blocks the other integrator tries the block on a budget of 80 % of the
-# current one's cost; it takes over if it finishes within it. Decisions use step counts
-# only, so runs stay deterministic.
+# Every this many blocks — and at once when a block costs 4× the one after the last
+# decision — the other integrator tries the block on a budget of 80 % of the current one's
+# cost; it takes over if it finishes within it. Decisions use step counts only, so runs
+# stay deterministic.
 PROBE_EVERY_BLOCKS = 25
 PROBE_MIN_STEPS = 40
+PROBE_COST_JUMP = 4.0
 
 
 class ParameterError(ValueError):
@@ -165,7 +167,8 @@ class RigSimulator:
         self._h = [self.sample_dt, self.sample_dt]
         self._method = 0
         self._last_steps = 0
-        self._blocks_since_probe = 0
+        self._decision_steps = math.inf   # steps of the first block after the last decision
+        self._blocks_since_probe = PROBE_EVERY_BLOCKS   # decide on the second block
         self._stats = np.zeros(3, dtype=np.int64)
         omega = self.parameters.speed_rpm * RPM_TO_RAD_S if at_speed else 0.0
         self._p = self._build(self.parameters, omega)
@@ -254,8 +257,11 @@ class RigSimulator:
         equations stiff (oil whirl and whip at high eccentricity).
         """
         self._blocks_since_probe += 1
-        if self._blocks_since_probe >= PROBE_EVERY_BLOCKS and self._last_steps >= PROBE_MIN_STEPS:
+        due = self._blocks_since_probe >= PROBE_EVERY_BLOCKS \
+            or self._last_steps > PROBE_COST_JUMP * self._decision_steps
+        if due and self._last_steps >= PROBE_MIN_STEPS:
             self._blocks_since_probe = 0
+            self._decision_steps = math.inf
             other = 1 - self._method
             budget = int(0.8 * self._last_steps * STEP_COST[self._method] / STEP_COST[other])
             trial = self._state.copy()
@@ -268,6 +274,7 @@ class RigSimulator:
                 self._state[:] = trial
                 self._stats += stats
                 self._last_steps = int(stats[STAT_STEPS])
+                self._decision_steps = self._last_steps
                 return
         before = int(self._stats[STAT_STEPS])
         method = self._method
@@ -275,6 +282,8 @@ class RigSimulator:
                                               self._h[method], self.tolerance, self.max_step,
                                               samples, self._stats, -1)
         self._last_steps = int(self._stats[STAT_STEPS]) - before
+        if math.isinf(self._decision_steps):
+            self._decision_steps = self._last_steps
 
     def _probe_signals(self, samples: np.ndarray) -> np.ndarray:
         """Probe displacements in µm, channel order x_A, y_A, x_B, …: positions plus noise."""
