@@ -1,0 +1,100 @@
+"""Sweep speed: wall time of a 300-point speed sweep on 2 cores, and its ratio to 1 core.
+
+Run: .venv/bin/python bench/sweep_speed.py   (numba compile time excluded)
+
+The sweep is the paper's: paper_rig, 100 → 1600 rad/s, 300 points, 300 revolutions per point
+(200 transient + 100 kept), 256 RK4 steps per revolution — 92 million right-hand-side
+evaluations. Both thread counts run in this process (numba.set_num_threads), 2 first, then
+1, then 2 again, so a machine busy with other work shows as a spread between the two 2-core
+figures. The cost of one right-hand side alone is timed too: it says how much of the sweep
+is the model itself (model.rhs) and how much the sweep around it.
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+
+import numba
+import numpy as np
+from numba import njit
+
+sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
+
+from rotor_rig_sim.config import load_config  # noqa: E402
+from rotor_rig_sim.linear import static_equilibrium  # noqa: E402
+from rotor_rig_sim.model import N_STATE, rhs  # noqa: E402
+from rotor_rig_sim.simulator import LiveParameters  # noqa: E402
+from rotor_rig_sim.sweep import point_parameters, run_sweep  # noqa: E402
+
+POINTS = 300
+TRANSIENT, KEEP, STEPS = 200, 100, 256
+TARGET_S = 20.0
+
+
+@njit(cache=True)
+def _rhs_loop(state: np.ndarray, p: np.ndarray, n: int) -> float:
+    ds = np.empty(N_STATE)
+    total = 0.0
+    for i in range(n):
+        state[16] = 1e-3 * i          # the shaft angle moves, as in a run
+        rhs(1e-6 * i, state, p, ds)
+        total += ds[9]
+    return total
+
+
+def rhs_cost_ns(config, live) -> float:
+    """Nanoseconds per model.rhs call at a whirling state of the paper rig (one thread)."""
+    omega = 900.0
+    p = point_parameters(config, live, omega)
+    state = np.zeros(N_STATE)
+    state[:8] = static_equilibrium(config, omega, p)
+    state[8:16] = 1e-3
+    _rhs_loop(state.copy(), p, 10)
+    n = 2_000_000
+    best = np.inf
+    for _ in range(3):
+        start = time.perf_counter()
+        _rhs_loop(state.copy(), p, n)
+        best = min(best, time.perf_counter() - start)
+    return best / n * 1e9
+
+
+def timed_sweep(config, live, values: np.ndarray, threads: int) -> float:
+    numba.set_num_threads(threads)
+    start = time.perf_counter()
+    run_sweep(config, live, "omega_rad_s", values, n_transient=TRANSIENT, n_keep=KEEP, steps_per_rev=STEPS)
+    return time.perf_counter() - start
+
+
+def main() -> None:
+    config = load_config("paper_rig.yaml")
+    live = LiveParameters.from_config(config)
+    values = np.linspace(100.0, 1600.0, POINTS)
+    cores = numba.config.NUMBA_NUM_THREADS
+    print(f"Sweep speed: paper_rig, {POINTS} points 100-1600 rad/s, {TRANSIENT}+{KEEP} revolutions, "
+          f"{STEPS} steps/rev (numba threads available: {cores}, load average before: "
+          f"{os.getloadavg()[0]:.2f})\n")
+    run_sweep(config, live, "omega_rad_s", values[:2], n_transient=1, n_keep=1, steps_per_rev=STEPS)  # compile
+    threads = [2, 1, 2] if cores >= 2 else [1]
+    times = {}
+    for n in threads:
+        elapsed = timed_sweep(config, live, values, n)
+        times.setdefault(n, []).append(elapsed)
+        print(f"  {n} thread{'s' if n > 1 else ' '}: {elapsed:6.1f} s", flush=True)
+    evaluations = POINTS * (TRANSIENT + KEEP) * STEPS * 4
+    one = times[1][0]
+    per_rhs = rhs_cost_ns(config, live)
+    sweep_per_rhs = one / evaluations * 1e9
+    print(f"\n1 core: {one:.1f} s; {sweep_per_rhs:.0f} ns per right-hand side inside the sweep, "
+          f"{per_rhs:.0f} ns for model.rhs alone ({100 * per_rhs / sweep_per_rhs:.0f} % of the sweep)")
+    if 2 in times:
+        two = min(times[2])
+        print(f"2 cores: {two:.1f} s (runs: {', '.join(f'{t:.1f}' for t in times[2])}), "
+              f"speed-up {one / two:.2f}x over 1 core (target <= {TARGET_S:.0f} s: "
+              f"{'met' if two <= TARGET_S else 'not met'}; load average after {os.getloadavg()[0]:.2f})")
+
+
+if __name__ == "__main__":
+    main()
