@@ -88,7 +88,7 @@ def test_rig():
 def test_rig_runs(test_rig):
     speeds = np.array([3000.0, 4000.0]) * RPM
     open_bar = LiveParameters.from_config(test_rig)
-    tight_bar = replace(open_bar, rub_clearance=0.1e-3)
+    tight_bar = replace(open_bar, rub_clearance=0.05e-3)
     return {name: run_sweep(test_rig, live, "omega_rad_s", speeds, n_transient=150, n_keep=64)
             for name, live in (("open", open_bar), ("tight", tight_bar))}
 
