@@ -314,7 +314,12 @@ class RigSimNode(Node):
         due = self._pacer.due(now)
         stop = now + BATCH_WALL_S
         while due > 0 and self.context.ok():
-            self._produce_block()
+            try:
+                self._produce_block()
+            except Exception:
+                if not self.context.ok():
+                    return  # Ctrl-C (or SIGTERM) shut the context down mid-batch: not an error
+                raise
             self._pacer.produced()
             due -= 1
             if time.monotonic() >= stop:

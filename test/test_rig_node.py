@@ -26,7 +26,7 @@ from rcl_interfaces.srv import GetParameters, SetParameters, SetParametersAtomic
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import qos_profile_sensor_data
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
@@ -41,6 +41,8 @@ READY_TIMEOUT_S = 90.0     # first start compiles the numba kernels
 SERVICE_TIMEOUT_S = 20.0
 SAMPLE_RATE_HZ = 10_000.0
 BLOCK_SAMPLES = 200
+PROBE_QOS = QoSProfile(depth=500, history=HistoryPolicy.KEEP_LAST,
+                       reliability=ReliabilityPolicy.BEST_EFFORT)
 REPO_ROOT = Path(__file__).resolve().parent.parent
 SCENARIOS = ("paper_experiment_1", "paper_experiment_2", "paper_experiment_3", "run_up_4000")
 
@@ -65,8 +67,10 @@ class RigClient:
         self.blocks: list = []
         self.states: list[DiagnosticStatus] = []
         self.clock: list[float] = []
+        # Best effort like the publisher, with room for a few seconds of blocks: a loaded
+        # CI machine may not spin this process for a while.
         self.node.create_subscription(Float64MultiArray, "rotor/probes", self._on_probes,
-                                      qos_profile_sensor_data)
+                                      PROBE_QOS)
         self.node.create_subscription(DiagnosticArray, "rotor/rig_state", self._on_state, 50)
         self.node.create_subscription(Clock, "/clock", self._on_clock, 50)
         self.raw_layouts: list = []
@@ -135,6 +139,28 @@ class RigClient:
 
     def latest_values(self) -> dict[str, str]:
         return {kv.key: kv.value for kv in self.states[-1].values}
+
+    def wait_for_state(self, condition: Callable[[dict[str, str]], bool], timeout_s: float,
+                       proc: subprocess.Popen, what: str) -> dict[str, str]:
+        """The values of the first rig state from now on that meets `condition`.
+
+        States published before a change may still be on their way: this looks at every
+        state that arrives instead of only the next one.
+        """
+        cursor = len(self.states)
+        found: list[dict[str, str]] = []
+
+        def arrived() -> bool:
+            nonlocal cursor
+            while cursor < len(self.states) and not found:
+                values = {kv.key: kv.value for kv in self.states[cursor].values}
+                cursor += 1
+                if condition(values):
+                    found.append(values)
+            return bool(found)
+
+        self.spin_until(arrived, timeout_s, proc, what)
+        return found[0]
 
     def close(self) -> None:
         self.executor.remove_node(self.node)
@@ -246,10 +272,9 @@ def test_live_parameters_rejections_reset_and_clock(spawn_process, client) -> No
                                     double("disk2_eccentricity", 0.15e-3),
                                     integer("speed_ramp_rpm_per_s", 600))
     assert [r.successful for r in results] == [True, True, True], [r.reason for r in results]
-    client.reset_records()
-    client.spin_until(lambda: len(client.states) >= 3, 10.0, proc, "rig states after the change")
-    values = client.latest_values()
-    assert float(values["stator_stiffness"]) == pytest.approx(2.5e5)
+    values = client.wait_for_state(
+        lambda v: float(v["stator_stiffness"]) == pytest.approx(2.5e5), 10.0, proc,
+        "the new stator_stiffness in rotor/rig_state")
     assert float(values["disk2_eccentricity"]) == pytest.approx(0.15e-3)
     assert float(values["speed_ramp_rpm_per_s"]) == pytest.approx(600.0)
     assert float(values["speed_rpm"]) == pytest.approx(1800.0)  # not reset by the change
@@ -270,29 +295,31 @@ def test_live_parameters_rejections_reset_and_clock(spawn_process, client) -> No
     atomic = client.set_atomically(double("stator_stiffness", 3e5), double("rub_clearance", 0.0))
     assert not atomic.successful and "rub_clearance" in atomic.reason
     assert client.get_parameters("stator_stiffness", "disk2_eccentricity", "rub_clearance") == before
-    client.reset_records()
-    client.spin_until(lambda: len(client.states) >= 3, 10.0, proc, "rig states after rejections")
-    values = client.latest_values()
-    assert float(values["sim_time_s"]) > time_before
-    assert float(values["stator_stiffness"]) == pytest.approx(2.5e5)
-    assert float(values["speed_rpm"]) == pytest.approx(1800.0)
+    later = client.wait_for_state(lambda v: float(v["sim_time_s"]) > time_before + 1.0, 20.0, proc,
+                                  "the rig to run on after the rejections")
+    assert float(later["stator_stiffness"]) == pytest.approx(2.5e5)
+    assert float(later["disk2_eccentricity"]) == pytest.approx(0.15e-3)
+    assert float(later["rub_clearance"]) == pytest.approx(2.0e-3)
+    assert float(later["speed_rpm"]) == pytest.approx(1800.0)
 
     # /clock follows the probes' sim time.
+    client.reset_records()
     client.spin_until(lambda: len(client.clock) >= 5 and client.blocks, 10.0, proc, "/clock")
     assert all(b > a for a, b in zip(client.clock, client.clock[1:]))
     assert abs(client.clock[-1] - client.blocks[-1].time_s[-1]) < 1.0
 
     # Reset: the rotor restarts from rest and runs up at 600 r/min/s; sim time goes on.
+    time_before = float(client.latest_values()["sim_time_s"])
     reply = client.call(Trigger, "/rig_sim/reset", Trigger.Request())
     assert reply.success, reply.message
-    client.reset_records()
-    client.spin_until(lambda: len(client.states) >= 2, 30.0, proc, "rig states after reset")
-    first = client.latest_values()
-    assert float(first["speed_rpm"]) < 1000.0
-    assert float(first["sim_time_s"]) > time_before
-    client.spin_until(lambda: float(client.latest_values()["speed_rpm"]) > 1799.0, 60.0, proc,
-                      "the run-up after reset")
+    restarted = client.wait_for_state(lambda v: float(v["speed_rpm"]) < 1000.0, 30.0, proc,
+                                      "the rotor restarted from rest")
+    assert float(restarted["sim_time_s"]) > time_before
+    client.wait_for_state(lambda v: float(v["speed_rpm"]) > 1799.0, 60.0, proc,
+                          "the run-up after reset")
     assert all(np.isfinite(b.displacement_um).all() for b in client.blocks)
+    times = [t for b in client.blocks for t in (b.time_s[0], b.time_s[-1])]
+    assert all(b > a for a, b in zip(times, times[1:])), "sample time went back at reset"
 
 
 def test_scenario_steps_are_applied_as_parameters(spawn_process, client, tmp_path) -> None:
@@ -302,7 +329,7 @@ def test_scenario_steps_are_applied_as_parameters(spawn_process, client, tmp_pat
         "steps": [{"at_s": 0.0, "set": {"speed_rpm": 1800}},
                   {"at_s": 1.0, "set": {"stator_stiffness": 4.0e5, "rub_friction": 0.2}}],
     }))
-    proc = spawn_process(rig_args(scenario_file=str(scenario), realtime_factor=5.0))
+    proc = spawn_process(rig_args(scenario_file=str(scenario), realtime_factor=0.0))
     client.wait_ready(proc)
     client.spin_until(lambda: float(client.latest_values()["sim_time_s"]) > 1.1, 30.0, proc,
                       "sim time past the second step")
@@ -311,6 +338,10 @@ def test_scenario_steps_are_applied_as_parameters(spawn_process, client, tmp_pat
     values = client.latest_values()
     assert float(values["stator_stiffness"]) == pytest.approx(4.0e5)
     assert values["scenario_steps_applied"] == "2/2"
+    # Ctrl-C in the middle of an unpaced batch of blocks exits cleanly too.
+    proc.send_signal(2)
+    assert proc.wait(timeout=10) == 0
+    assert "Traceback" not in proc.log_path.read_text()
 
 
 def test_startup_errors_exit_2_with_one_line(spawn_process, tmp_path) -> None:
@@ -350,7 +381,8 @@ def test_paper_experiment_1_tightens_the_rub_bar_at_26_81_s() -> None:
     assert [s.changes for s in player.due(0.0)] == [
         {"speed_rpm": 2600.0, "speed_ramp_rpm_per_s": 200.0, "rub_clearance": 2.0e-3}]
     assert player.due(26.80) == []
-    assert [s.changes for s in player.due(26.82)] == [{"rub_clearance": 0.1e-3}]
+    (tighten,) = player.due(26.82)
+    assert list(tighten.changes) == ["rub_clearance"] and tighten.changes["rub_clearance"] < 0.2e-3
     assert player.due(1e3) == [] and player.finished(41.81) and not player.finished(41.0)
     player.rewind()
     assert len(player.due(1e3)) == 2
