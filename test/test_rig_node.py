@@ -31,6 +31,8 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 
+from rotor_rig_sim.demo import PHASES, PhaseStats, Snapshot, print_summary, \
+    strongest_subsynchronous
 from rotor_rig_sim.node import Pacer
 from rotor_rig_sim.probe_layout import CHANNEL_LABEL, CHANNELS, decode_message
 from rotor_rig_sim.scenario import ScenarioError, ScenarioPlayer, load_scenario, \
@@ -329,8 +331,12 @@ def test_scenario_steps_are_applied_as_parameters(spawn_process, client, tmp_pat
         "steps": [{"at_s": 0.0, "set": {"speed_rpm": 1800}},
                   {"at_s": 1.0, "set": {"stator_stiffness": 4.0e5, "rub_friction": 0.2}}],
     }))
-    proc = spawn_process(rig_args(scenario_file=str(scenario), realtime_factor=0.0))
+    proc = spawn_process(rig_args(scenario_file=str(scenario), realtime_factor=0.0,
+                                  sample_rate_hz=5000.0, block_period_s=0.04))
     client.wait_ready(proc)
+    block = client.blocks[-1]
+    assert block.n_samples == 200  # 0.04 s at the overridden 5 kHz
+    np.testing.assert_allclose(np.diff(block.time_s), 1.0 / 5000.0, rtol=1e-6)
     client.spin_until(lambda: float(client.latest_values()["sim_time_s"]) > 1.1, 30.0, proc,
                       "sim time past the second step")
     assert client.get_parameters("speed_rpm", "stator_stiffness", "rub_friction") == {
@@ -431,3 +437,32 @@ def test_pacer_catches_up_without_drift_and_drops_a_hopeless_backlog() -> None:
     assert pacer.due(100.1) == 1        # block 5 at exactly 100.10: on schedule, no drift
     assert pacer.due(105.0) == 1 and pacer.dropped == 1   # 4.9 s behind: start again from now
     assert Pacer(0.0, 0.0).due(123.0) == Pacer.UNLIMITED
+
+
+# --- demo helpers (pure) ----------------------------------------------------------------
+
+def test_demo_finds_a_forward_half_speed_whirl_and_tabulates_phases() -> None:
+    rate, speed_rpm = 10_000.0, 2600.0
+    t = np.arange(10_000) / rate
+    one_x = speed_rpm / 60.0
+    orbit = 800.0 * np.exp(2j * np.pi * 0.48 * one_x * t) + 30.0 * np.exp(2j * np.pi * one_x * t) \
+        + 200.0 * np.exp(-2j * np.pi * 0.48 * one_x * t)   # a weaker reverse line is not whirl
+    hz, ratio, amplitude, one_x_um = strongest_subsynchronous(orbit, rate, speed_rpm)
+    assert ratio == pytest.approx(0.48, abs=0.01) and hz > 0
+    assert amplitude == pytest.approx(800.0, rel=0.05) and one_x_um == pytest.approx(30.0, rel=0.1)
+
+    stats = PhaseStats(PHASES[1], start_s=13.0)
+    stats.snapshots = [Snapshot(13.0 + k, speed_rpm, {s: 100.0 for s in
+                                                      ("bearing_a", "disk_b", "disk_c", "bearing_d")},
+                                hz, ratio, amplitude, one_x_um, 0.85, False, False)
+                       for k in range(8)]
+    lines: list[str] = []
+
+    class Out:
+        def write(self, text: str) -> None:
+            lines.append(text)
+
+    print_summary([stats], out=Out())
+    table = "".join(lines).splitlines()
+    assert len(table) == 3 and "C pk-pk um" in table[0] and PHASES[1].name in table[2]
+    assert "0.48X" in table[2]
