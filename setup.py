@@ -26,6 +26,7 @@ setup(
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE_NAME}"]),
         (f"share/{PACKAGE_NAME}", ["package.xml"]),
         (f"share/{PACKAGE_NAME}/config", share_files("config")),
+        (f"share/{PACKAGE_NAME}/config/scenarios", share_files("config/scenarios")),
         (f"share/{PACKAGE_NAME}/launch", share_files("launch")),
     ],
     install_requires=["setuptools"],

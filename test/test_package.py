@@ -143,7 +143,7 @@ def test_install_tree_has_scripts_and_share_files(colcon_workspace: dict) -> Non
     assert (share / "package.xml").is_file()
     assert (install / "share" / "ament_index" / "resource_index" / "packages" / PACKAGE).is_file()
     assert (share / "launch" / "rotor_monitoring.launch.py").is_file()
-    for folder in ("config", "launch"):
+    for folder in ("config", "config/scenarios", "launch"):
         in_repo = _file_names(REPO_ROOT / folder)
         installed = _file_names(share / folder)
         assert in_repo == installed, f"{folder}/: repo {sorted(in_repo)} != installed {sorted(installed)}"
