@@ -12,7 +12,7 @@
     # whip is recognised at constant speed; 0 would learn it from a run-up's 1X Bode plot.
     first_natural_hz: 31.0
     learn_first_natural: true
-    rub_clearance_um: 0.0           # unknown: the rub bar is movable (2 mm retracted, 0.1 mm tightened)
+    rub_clearance_um: 0.0           # unknown: the rub bar is movable (2 mm retracted, 0.05 mm tightened)
     alert_um: 0.0                   # 0 and 0: ISO 7919-3 zones at the bearings
     danger_um: 0.0
     debounce_windows: 3
