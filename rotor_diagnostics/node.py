@@ -68,13 +68,11 @@ from dataclasses import dataclass, fields, replace
 from typing import Any, Mapping
 
 import numpy as np
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, \
     SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
@@ -86,10 +84,10 @@ from rotor_diagnostics.levels import Level
 from rotor_diagnostics.pipeline import Assessment, CheckStatus, DiagnosticsPipeline, \
     DiagnosticsSettings, Spectrum
 from rotor_diagnostics.validation import SettingsError
+from rotor_rig_sim.node_main import StartupError, run_node
 from rotor_rig_sim.probe_layout import STATIONS, LayoutError, ProbeBlock, decode_message
 
 NODE_NAME = "rotor_diagnostics"
-EXIT_STARTUP_ERROR = 2
 
 SPECTRUM_ROWS_LABEL = "frequency_hz,amplitude_um"
 SPECTRUM_BINS_LABEL = "bin"
@@ -109,9 +107,6 @@ PROBE_QUEUE_DEPTH = 50
 _DEFAULTS = DiagnosticsSettings()
 _RULES = RuleThresholds()
 
-
-class StartupError(Exception):
-    """The node cannot start: a bad parameter, inconsistent settings or classifier."""
 
 
 # --------------------------------------------------------------------------- parameters
@@ -621,22 +616,7 @@ class DiagnosticsNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Run the node until Ctrl-C; exit code 2 (and one line on stderr) if it cannot start."""
-    rclpy.init(args=args)
-    node = None
-    code = 0
-    try:
-        node = DiagnosticsNode()
-        rclpy.spin(node)
-    except StartupError as error:
-        print(f"{NODE_NAME}: {error}", file=sys.stderr)
-        code = EXIT_STARTUP_ERROR
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+    return run_node(DiagnosticsNode, NODE_NAME, args)
 
 
 if __name__ == "__main__":

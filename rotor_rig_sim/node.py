@@ -28,14 +28,12 @@ import time
 from dataclasses import replace
 
 import numpy as np
-import rclpy
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, \
     SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
@@ -43,6 +41,7 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from std_srvs.srv import Trigger
 
+from .node_main import StartupError, run_node
 from .config import ConfigError, RigConfig, load_config, resolve_config_path
 from .probe_layout import SAMPLE_LABEL, ProbeBlock, encode
 from .scenario import Scenario, ScenarioPlayer, ScenarioStep, load_scenario
@@ -51,7 +50,6 @@ from .simulator import LIMITS, LiveParameters, ParameterError, RigSimulator, Rig
 
 NODE_NAME = "rig_sim"
 STATUS_NAME = "rig_sim: state"
-EXIT_STARTUP_ERROR = 2
 
 #: Seconds of wall time one timer callback may integrate before services get a turn.
 BATCH_WALL_S = 0.05
@@ -69,9 +67,6 @@ SAMPLE_RATE_RANGE_HZ = (100.0, 1e6)  # as config.probes.sample_rate_hz
 REALTIME_FACTOR_RANGE = (0.0, 1000.0)
 SEED_RANGE = (0, 2**31 - 1)
 
-
-class StartupError(Exception):
-    """The node cannot start: a bad configuration, scenario or start-up parameter."""
 
 
 class Pacer:
@@ -433,22 +428,7 @@ class RigSimNode(Node):
 
 def main(args: list[str] | None = None) -> int:
     """Run the node until Ctrl-C; exit code 2 (and one line on stderr) if it cannot start."""
-    rclpy.init(args=args)
-    node = None
-    code = 0
-    try:
-        node = RigSimNode()
-        rclpy.spin(node)
-    except StartupError as error:
-        print(f"{NODE_NAME}: {error}", file=sys.stderr)
-        code = EXIT_STARTUP_ERROR
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
-    return code
+    return run_node(RigSimNode, NODE_NAME, args)
 
 
 if __name__ == "__main__":

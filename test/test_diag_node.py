@@ -207,7 +207,9 @@ def test_whip_bad_blocks_parameters_classifier_errors_and_stale(spawn_process, c
     assert np.all(np.diff(spectrum.frequency_hz) > 0) and spectrum.frequency_hz[0] < 0
     line = spectrum.frequency_hz[np.argmax(np.where(spectrum.frequency_hz > 5.0,
                                                     spectrum.amplitude_um, 0.0))]
-    assert line == pytest.approx(float(evidence["frequency_hz"]), abs=1.0)
+    # The evidence refines the line between bins; the published spectrum is a later window.
+    bin_hz = float(np.diff(spectrum.frequency_hz).mean())
+    assert line == pytest.approx(float(evidence["frequency_hz"]), abs=bin_hz)
 
     # The broken classifier: every window unknown, its error reported, the node alive.
     client.spin_until(lambda: client.latest("diag_broken: ").get("diag_broken: condition")
