@@ -89,24 +89,6 @@ class ProbeHealth:
     stream: StreamCounters
 
 
-@dataclass(frozen=True)
-class StreamWindow:
-    """Views of the buffered samples (valid until the next `push`)."""
-
-    time_s: np.ndarray
-    displacement_um: np.ndarray
-    keyphasor: np.ndarray
-
-    @property
-    def n_samples(self) -> int:
-        return int(self.time_s.shape[0])
-
-    def station(self, name: str) -> tuple[np.ndarray, np.ndarray]:
-        """x and y rows (µm) of one station."""
-        row = 2 * STATIONS.index(name)
-        return self.displacement_um[row], self.displacement_um[row + 1]
-
-
 class ProbeBuffer:
     """Last `capacity_s` seconds of contiguous probe samples, plus health counters.
 
@@ -277,14 +259,17 @@ class ProbeBuffer:
             return 0.0
         return float(self._data[_TIME_ROW, self._end - 1] - self._data[_TIME_ROW, self._start])
 
-    def window(self) -> StreamWindow:
-        """All buffered contiguous samples, oldest first (views, valid until the next push)."""
+    def window(self) -> ProbeBlock:
+        """All buffered contiguous samples, oldest first, as one block.
+
+        The arrays are views, valid until the next push.
+        """
         if self._data is None:
             empty = np.empty(0)
-            return StreamWindow(empty, np.empty((N_DISPLACEMENT, 0)), empty)
+            return ProbeBlock(empty, np.empty((N_DISPLACEMENT, 0)), empty)
         s, e = self._start, self._end
-        return StreamWindow(self._data[_TIME_ROW, s:e], self._data[1:_KEY_ROW, s:e],
-                            self._data[_KEY_ROW, s:e])
+        return ProbeBlock(self._data[_TIME_ROW, s:e], self._data[1:_KEY_ROW, s:e],
+                          self._data[_KEY_ROW, s:e])
 
     def keyphasor_missing(self) -> bool:
         """No keyphasor pulse for more than `keyphasor_timeout_s` of stream time."""
