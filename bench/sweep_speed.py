@@ -6,8 +6,10 @@ The sweep is the paper's: paper_rig, 100 → 1600 rad/s, 300 points, 300 revolut
 (200 transient + 100 kept), 256 RK4 steps per revolution — 92 million right-hand-side
 evaluations. Both thread counts run in this process (numba.set_num_threads), 2 first, then
 1, then 2 again, so a machine busy with other work shows as a spread between the two 2-core
-figures. The cost of one right-hand side alone is timed too: it says how much of the sweep
-is the model itself (model.rhs) and how much the sweep around it.
+figures; the process's CPU time is printed beside each wall time (CPU ≈ threads × wall when
+the cores were ours alone). The cost of one right-hand side alone is timed too (CPU time):
+it says how much of the sweep is the model itself (model.rhs) and how much the sweep
+around it.
 """
 
 from __future__ import annotations
@@ -55,17 +57,18 @@ def rhs_cost_ns(config, live) -> float:
     n = 2_000_000
     best = np.inf
     for _ in range(3):
-        start = time.perf_counter()
+        start = time.process_time()
         _rhs_loop(state.copy(), p, n)
-        best = min(best, time.perf_counter() - start)
+        best = min(best, time.process_time() - start)
     return best / n * 1e9
 
 
-def timed_sweep(config, live, values: np.ndarray, threads: int) -> float:
+def timed_sweep(config, live, values: np.ndarray, threads: int) -> tuple[float, float]:
+    """(wall s, CPU s of this process) of the sweep on `threads` threads."""
     numba.set_num_threads(threads)
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     run_sweep(config, live, "omega_rad_s", values, n_transient=TRANSIENT, n_keep=KEEP, steps_per_rev=STEPS)
-    return time.perf_counter() - start
+    return time.perf_counter() - start, time.process_time() - cpu
 
 
 def main() -> None:
@@ -78,22 +81,24 @@ def main() -> None:
           f"{os.getloadavg()[0]:.2f})\n")
     run_sweep(config, live, "omega_rad_s", values[:2], n_transient=1, n_keep=1, steps_per_rev=STEPS)  # compile
     threads = [2, 1, 2] if cores >= 2 else [1]
-    times = {}
+    times, cpus = {}, {}
     for n in threads:
-        elapsed = timed_sweep(config, live, values, n)
+        elapsed, cpu = timed_sweep(config, live, values, n)
         times.setdefault(n, []).append(elapsed)
-        print(f"  {n} thread{'s' if n > 1 else ' '}: {elapsed:6.1f} s", flush=True)
+        cpus.setdefault(n, []).append(cpu)
+        print(f"  {n} thread{'s' if n > 1 else ' '}: {elapsed:6.1f} s wall, {cpu:6.1f} s CPU", flush=True)
     evaluations = POINTS * (TRANSIENT + KEEP) * STEPS * 4
     one = times[1][0]
     per_rhs = rhs_cost_ns(config, live)
-    sweep_per_rhs = one / evaluations * 1e9
-    print(f"\n1 core: {one:.1f} s; {sweep_per_rhs:.0f} ns per right-hand side inside the sweep, "
+    sweep_per_rhs = cpus[1][0] / evaluations * 1e9
+    print(f"\n1 core: {one:.1f} s; {sweep_per_rhs:.0f} ns CPU per right-hand side inside the sweep, "
           f"{per_rhs:.0f} ns for model.rhs alone ({100 * per_rhs / sweep_per_rhs:.0f} % of the sweep)")
     if 2 in times:
         two = min(times[2])
         print(f"2 cores: {two:.1f} s (runs: {', '.join(f'{t:.1f}' for t in times[2])}), "
               f"speed-up {one / two:.2f}x over 1 core (target <= {TARGET_S:.0f} s: "
               f"{'met' if two <= TARGET_S else 'not met'}; load average after {os.getloadavg()[0]:.2f})")
+        print(f"on two idle cores (CPU time / 2): {min(cpus[2]) / 2:.1f} s")
 
 
 if __name__ == "__main__":

@@ -171,6 +171,12 @@ class ProgressBar:
         self.stream.flush()
 
 
+def _where(axis, band) -> str:
+    if band.points == 1:
+        return f"{axis.format(band.start):>14}" + " " * 17
+    return f"{axis.format(band.start):>14} – {axis.format(band.end):<14}"
+
+
 def describe_bands(result: SweepResult, station: str, unit: str) -> list[str]:
     """The regime and whirl/whip bands as text lines."""
     from .plots import parameter_axis  # noqa: PLC0415
@@ -178,17 +184,16 @@ def describe_bands(result: SweepResult, station: str, unit: str) -> list[str]:
     lines_ = result.lines(station)
     out = [f"regimes at {station} (Poincaré section):"]
     for band in result.regime_bands(station):
-        out.append(f"  {axis.format(band.start):>14} – {axis.format(band.end):<14} {band.label:<15} "
-                   f"({band.points} point{'s' if band.points > 1 else ''})")
+        out.append(f"  {_where(axis, band)} {band.label:<15} ({band.points} point{'s' if band.points > 1 else ''})")
     out.append(f"oil-film instability at {station} (spectrum):")
     ratio = lines_.sub_ratio(result.omega_rad_s)
     for band in instability_bands(result, station, lines_):
-        text = f"  {axis.format(band.start):>14} – {axis.format(band.end):<14} {band.label:<15}"
+        text = f"  {_where(axis, band)} {band.label:<6}"
         if band.label != "none":
             sl = slice(band.first, band.last + 1)
             text += (f" {lines_.sub_hz[sl].min():.1f}–{lines_.sub_hz[sl].max():.1f} Hz, "
                      f"{ratio[sl].min():.2f}–{ratio[sl].max():.2f}X, up to {lines_.sub_um[sl].max():.0f} µm")
-        out.append(text)
+        out.append(text.rstrip())
     return out
 
 

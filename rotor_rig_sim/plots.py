@@ -20,6 +20,7 @@ matplotlib.use("Agg")
 
 import numpy as np  # noqa: E402
 from matplotlib.backends.backend_agg import FigureCanvasAgg  # noqa: E402
+import matplotlib.patches  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
@@ -27,6 +28,7 @@ from .sweep import SweepResult, instability_bands  # noqa: E402
 
 RAD_S_TO_RPM = 30.0 / math.pi
 DPI = 110
+WATERFALL_ROWS = 4.0
 
 # Band shading by regime kind, and the colours of the whirl/whip bar.
 REGIME_COLOURS = {"P1": "#ffffff", "periodic": "#d6e6f5", "quasi-periodic": "#d9f0d3",
@@ -49,7 +51,8 @@ class ParameterAxis:
 
     def format(self, value: float) -> str:
         shown = float(value) * self.scale
-        text = f"{shown:.0f}" if abs(shown) >= 100 else f"{shown:.3g}"
+        text = compact_number(shown) if abs(shown) >= 1e4 else f"{shown:.0f}" if abs(shown) >= 100 \
+            else f"{shown:.3g}"
         return f"{text} {self.unit}".rstrip()
 
 
@@ -65,6 +68,14 @@ def parameter_axis(parameter: str, unit: str = "rad_s") -> ParameterAxis:
         "rub_clearance": ParameterAxis("rub clearance δ", "mm", 1e3),
         "rub_friction": ParameterAxis("rub friction f", "", 1.0),
     }.get(parameter, ParameterAxis(parameter, "", 1.0))
+
+
+def compact_number(value: float) -> str:
+    """3 significant digits, large and small values as 7e6 / 1.1e7 rather than 7e+06."""
+    if value != 0.0 and not 1e-3 <= abs(value) < 1e4:
+        mantissa, exponent = f"{value:.2e}".split("e")
+        return f"{float(mantissa):g}e{int(exponent)}"
+    return f"{value:.3g}"
 
 
 def speed_text(omega_rad_s: float) -> str:
@@ -89,7 +100,7 @@ def _settings_text(result: SweepResult) -> str:
                        ("rub_clearance", parameter_axis("rub_clearance"))):
         if name in live and name != result.parameter:
             value = live[name] * axis.scale
-            shown = f"{value:.3g}" if name != "stator_stiffness" else f"{value:.3g}"
+            shown = compact_number(value)
             parts.append(f"{axis.label.split()[-1]} = {shown} {axis.unit}")
     revs = f"{result.meta.get('n_transient', '?')} + {result.meta.get('n_keep', '?')} rev, " \
            f"{result.meta.get('steps_per_rev', '?')} steps/rev"
@@ -127,15 +138,23 @@ def _shade_regimes(ax, result: SweepResult, station: str, axis: ParameterAxis, b
     bands = bands if bands is not None else result.regime_bands(station)
     shown = axis(result.values)
     span = float(np.ptp(shown)) or 1.0
+    seen = {}
     for band in bands:
         kind = band.label if band.label in REGIME_COLOURS else \
             ("periodic" if band.label.startswith("P") else "unresolved")
         lo, hi = _band_edges(shown, band.first, band.last)
-        ax.axvspan(lo, hi, color=REGIME_COLOURS[kind], zorder=0, lw=0)
+        patch = ax.axvspan(lo, hi, color=REGIME_COLOURS[kind], zorder=0, lw=0)
+        seen.setdefault(kind, patch)
         if (hi - lo) / span >= 0.045:
             text = {"quasi-periodic": "QP", "chaotic": "chaos", "unresolved": "?"}.get(band.label, band.label)
             ax.text(0.5 * (lo + hi), 0.985, text, transform=ax.get_xaxis_transform(), ha="center",
                     va="top", fontsize=8, color="#333333")
+    names = {"P1": "P1", "periodic": "Pn, n > 1", "quasi-periodic": "quasi-periodic", "chaotic": "chaotic",
+             "unresolved": "unresolved"}
+    handles = [matplotlib.patches.Patch(facecolor=REGIME_COLOURS[k], edgecolor="#999999", lw=0.5, label=names[k])
+               for k in names if k in seen]
+    ax.legend(handles=handles, loc="upper left", fontsize=7, framealpha=0.9, title="Poincaré\nregime",
+              title_fontsize=7, bbox_to_anchor=(1.005, 1.0), borderaxespad=0.0)
 
 
 def _instability_bar(ax, result: SweepResult, station: str, axis: ParameterAxis, bands=None) -> None:
@@ -169,7 +188,7 @@ def bifurcation_diagram(result: SweepResult, station: str = "disk_c", unit: str 
     axis = parameter_axis(result.parameter, unit)
     ix, iy = result.station_columns(station)
     column = ix if component == "x" else iy
-    figure = _new_figure(8.0, 4.6)
+    figure = _new_figure(8.8, 4.6)
     ax = figure.add_subplot()
     _shade_regimes(ax, result, station, axis, regime_bands)
     shown = axis(result.values)
@@ -235,15 +254,15 @@ def _cascade_waterfall(ax, spectra, shown: np.ndarray, max_lines: int) -> None:
     picks = np.unique(np.linspace(0, len(spectra) - 1, min(max_lines, len(spectra))).round().astype(int))
     spacing = float(np.ptp(shown)) / max(picks.size - 1, 1) if shown.size > 1 else 1.0
     peak = max(float(spectra[j].amplitude_um.max()) for j in picks) or 1.0
-    height = 6.0 * spacing / peak          # the largest line rises six rows
+    height = WATERFALL_ROWS * spacing / peak          # the largest line rises this many rows
     for j in picks[::-1]:                  # back to front, so nearer lines cover farther ones
         spec = spectra[j]
         top = shown[j] + spec.amplitude_um * height
         ax.fill_between(spec.frequency, shown[j], top, color="white", lw=0, zorder=2)
         ax.plot(spec.frequency, top, color="black", lw=0.55, zorder=3)
-    ax.set_ylim(shown[0] - spacing, shown[-1] + 7.0 * spacing)
-    ax.text(0.995, 0.005, f"line height: {peak:.0f} µm = 6 rows", transform=ax.transAxes, ha="right",
-            va="bottom", fontsize=7, color="#444444")
+    ax.set_ylim(shown[0] - spacing, shown[-1] + (WATERFALL_ROWS + 1.0) * spacing)
+    ax.text(0.995, 0.005, f"line height: {peak:.0f} µm = {WATERFALL_ROWS:.0f} rows", transform=ax.transAxes,
+            ha="right", va="bottom", fontsize=7, color="#444444")
 
 
 def _cascade_map(figure, ax, spectra, shown: np.ndarray, fmax: float) -> None:
@@ -342,3 +361,39 @@ def _pad_limits(ax, points: np.ndarray) -> None:
     ax.set_xlim(centre[0] - half, centre[0] + half)
     ax.set_ylim(centre[1] - half, centre[1] + half)
     ax.set_aspect("equal")
+
+
+def trend_figure(results: dict[str, SweepResult], station: str = "disk_c", unit: str = "rad_s",
+                 title: str = "", natural_frequency_hz: float | None = None) -> Figure:
+    """Several sweeps of the same range compared: sub-synchronous amplitude and frequency.
+
+    Top: amplitude (µm) of the strongest forward sub-synchronous line and of 1X; bottom:
+    that line's frequency (Hz) where it is an instability (whirl: circles, whip: squares).
+    """
+    figure = _new_figure(8.0, 6.4)
+    top, bottom = figure.subplots(2, 1, sharex=True)
+    colours = ["#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e"]
+    for (label, result), colour in zip(results.items(), colours):
+        axis = parameter_axis(result.parameter, unit)
+        shown = axis(result.values)
+        lines = result.lines(station)
+        labels = np.array([band.label for band in instability_bands(result, station, lines)
+                           for _ in range(band.points)])
+        top.plot(shown, lines.sub_um, color=colour, lw=1.2, label=f"{label}: sub-synchronous")
+        top.plot(shown, lines.one_x_um, color=colour, lw=0.8, ls=":", label=f"{label}: 1X")
+        for kind, marker in (("whirl", "o"), ("whip", "s")):
+            mask = labels == kind
+            bottom.plot(shown[mask], lines.sub_hz[mask], marker, ms=2.5, color=colour, ls="none",
+                        label=f"{label}: {kind}")
+    if natural_frequency_hz:
+        bottom.axhline(natural_frequency_hz, color="#555555", ls="-.", lw=0.9,
+                       label=f"first natural frequency {natural_frequency_hz:.1f} Hz")
+    first = next(iter(results.values()))
+    axis = parameter_axis(first.parameter, unit)
+    top.set_ylabel("amplitude (µm, radius)")
+    top.legend(fontsize=7, ncol=2, loc="upper left")
+    bottom.set_ylabel("sub-synchronous frequency (Hz)")
+    bottom.set_xlabel(f"{axis.label} ({axis.unit})" if axis.unit else axis.label)
+    bottom.legend(fontsize=7, ncol=2, loc="lower right")
+    figure.suptitle(title or f"{first.config_name}, {STATION_NAMES.get(station, station)}", fontsize=10)
+    return figure

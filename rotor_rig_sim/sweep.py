@@ -12,7 +12,7 @@ completes, and running the same sweep into the same directory again reuses the f
 chunks (a long sweep survives being interrupted).
 
 **Regimes** (`classify_section`) are read from the Poincaré section of one station, with a
-tolerance `tol` = max(1 % of the section's extent, 0.1 % of the bearing clearance C):
+tolerance `tol` = max(0.1 % of the section's extent, 0.1 % of the bearing clearance C):
 
 1. *P n* (n = 1 … 16): the smallest n for which every section point returns to within
    `tol` of itself after n revolutions, max |p[i+n] − p[i]| ≤ tol. A fixed point is P1.
@@ -23,7 +23,12 @@ tolerance `tol` = max(1 % of the section's extent, 0.1 % of the bearing clearanc
    angular neighbours must stay neighbours. The mean angular advance per return is
    reported as the rotation number.
 3. *chaotic*: neither — the order of the points is scrambled from one return to the next.
-4. *unresolved*: too few revolutions to decide (fewer than 20 points per curve).
+4. *unresolved*: too few revolutions to decide — not periodic, not on curves of at least
+   20 points each, and fewer than 32 returns (periods up to 16 not all testable).
+
+**Oil whirl and whip** (`oil_instability`) are read from the full spectrum of each point
+instead: a forward sub-synchronous line whose frequency follows the speed is whirl, one
+that has locked is whip.
 """
 
 from __future__ import annotations
@@ -431,8 +436,6 @@ def _jsonable(value):
         return value.tolist()
     if isinstance(value, (np.integer, np.floating)):
         return value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return repr(value)
     return value
 
 
@@ -514,7 +517,8 @@ def run_sweep(config: RigConfig, live: LiveParameters, parameter: str, values: n
     settings = {"n_transient": int(n_transient), "n_keep": int(n_keep), "steps_per_rev": int(steps_per_rev),
                 "samples_per_rev": int(samples_per_rev)}
     if chunk_points is None:
-        chunk_points = n if output_dir is None and progress is None and chunk_limit is None else DEFAULT_CHUNK_POINTS
+        unchunked = output_dir is None and progress is None and chunk_limit is None
+        chunk_points = n if unchunked else DEFAULT_CHUNK_POINTS
     chunk_points = max(1, min(int(chunk_points), n))
     starts = list(range(0, n, chunk_points))
     store = _ChunkStore(output_dir, _fingerprint(parameter, values, ps, states, settings, chunk_points),
@@ -653,11 +657,17 @@ class _ChunkStore:
 NO_INSTABILITY = "none"
 WHIRL = "whirl"
 WHIP = "whip"
-SUB_MIN_FRACTION_OF_1X = 0.2
+SUB_MIN_FRACTION_OF_1X = 0.05
 SUB_MIN_FRACTION_OF_C = 0.01
 LOCK_SLOPE = 0.25
 WHIRL_MIN_RATIO = 0.42
 SLOPE_WINDOW = 0.05
+
+
+def has_subsynchronous(lines: PointLines, clearance_m: float) -> np.ndarray:
+    """Points whose sub-synchronous line is at least 5 % of 1X and 1 % of the clearance C."""
+    return (lines.sub_um >= SUB_MIN_FRACTION_OF_1X * lines.one_x_um) & \
+        (lines.sub_um >= SUB_MIN_FRACTION_OF_C * clearance_m * 1e6)
 
 
 def oil_instability(result: SweepResult, station: str = "disk_c",
@@ -665,16 +675,16 @@ def oil_instability(result: SweepResult, station: str = "disk_c",
     """"whirl", "whip" or "none" at every point, from its forward sub-synchronous line.
 
     A point has an oil-film instability when its strongest forward line between 0.1X and
-    0.9X is at least 20 % of 1X and 1 % of the bearing clearance. In a speed sweep it is
-    *whirl* while that line's frequency follows the speed (slope d f_sub / d f_1X ≥ 0.25,
-    fitted over the unstable points within ±5 % of its speed; oil whirl runs at ≈ 0.45–0.5X) and *whip* where the frequency has locked (slope
-    below 0.25: the whirl has met a natural frequency and stays there while 1X rises).
+    0.9X is at least 5 % of 1X and 1 % of the bearing clearance (`has_subsynchronous`).
+    In a speed sweep it is *whirl* while that line's frequency follows the speed (slope
+    d f_sub / d f_1X ≥ 0.25, fitted over the unstable points within ±5 % of its speed; oil
+    whirl runs at ≈ 0.45–0.5X) and *whip* where the frequency has locked (slope below 0.25:
+    the whirl has met a natural frequency and stays there while 1X rises).
     A point without an unstable neighbour, or any point of a sweep at constant speed, is
     judged by its ratio instead: whirl at ≥ 0.42X, whip below.
     """
     lines = lines or result.lines(station)
-    present = (lines.sub_um >= SUB_MIN_FRACTION_OF_1X * lines.one_x_um) & \
-        (lines.sub_um >= SUB_MIN_FRACTION_OF_C * result.clearance_m * 1e6)
+    present = has_subsynchronous(lines, result.clearance_m)
     ratio = lines.sub_ratio(result.omega_rad_s)
     f1 = result.omega_rad_s / (2.0 * math.pi)
     labels = []
