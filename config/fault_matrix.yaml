@@ -31,15 +31,17 @@ block_samples: 200      # 20 ms blocks at 10 kHz, as the rig_sim node publishes
 rigs:
   test_rig:
     config: test_rig.yaml
-    # Whip locks at 31 Hz (noise-free constant-speed runs, bar retracted: 30.7 Hz at
-    # 3800, 31.3 Hz at 4000, 32.2 Hz at 4500 r/min); transition band +-4 %: 1/2X between
-    # 29.8 and 32.2 Hz, i.e. 3571-3869 r/min, is not scored as whirl or whip.
-    lock_hz: 31.0
+    # Whip locks near 30 Hz (noise-free constant-speed runs, bar retracted: 30.2 Hz at
+    # 3800, 30.7 Hz at 4000, 31.5 Hz at 4400 r/min, while whirl runs at 0.484-0.492X up to
+    # 3700 r/min); transition band +-4 %: 1/2X between 28.8 and 31.2 Hz, i.e. 3456-3744
+    # r/min, is not scored as whirl or whip.
+    lock_hz: 30.0
     lock_band: 0.04
-    # Linear stability threshold (computed from the model, rotor_rig_sim.linear): 2386 r/min.
+    # Linear stability threshold (computed from the model, rotor_rig_sim.linear): ~2370 r/min.
     subsync_min_fraction: 0.02   # 20 um forward sub-synchronous journal radius (C = 1 mm)
     rub_min_fraction: 0.01
-    # The operator tells the monitor the rub-bar gap they set at the start of a run.
+    # The operator tells the monitor the rub-bar gap: the one set at the start of a run,
+    # and the new one whenever a step moves the bar (as `ros2 param set rub_clearance_um`).
     tell_rub_clearance: true
     diagnostics:
       first_natural_hz: 31.0
@@ -56,7 +58,10 @@ rigs:
     tell_rub_clearance: true
     diagnostics:
       first_natural_hz: 70.0
-      rules: {rub_stations: [disk_c]}   # the stator is at disk 2 only
+      # The stator is at disk 2 only. Below ~1300 r/min 1X is under 3 um; with 3 um probe
+      # noise the rub indicators (2X/3X ratio, reverse energy) are then noise, so rub is
+      # judged from 5 um of 1X on.
+      rules: {rub_stations: [disk_c], rub_min_1x_um: 5.0}
 
 scenarios:
   # ------------------------------------------------------------ test_rig, healthy
@@ -85,9 +90,14 @@ scenarios:
     seed: 106
     noise_um: [0.5, 3.0]
     healthy: true
-    description: coast-down from 2300 r/min through the first critical to 300 r/min
-    start: {speed_rpm: 2300}
-    steps: [{at_s: 3.0, set: {speed_rpm: 300, speed_ramp_rpm_per_s: 100}}]
+    description: >-
+      up from 1800 to 2300 r/min, then a coast-down through the first critical to 300 r/min
+      (a step start at 2300 r/min, so close to the whirl threshold, rings the barely damped
+      whirl mode for seconds)
+    start: {speed_rpm: 1800}
+    steps:
+      - {at_s: 0.0, set: {speed_rpm: 2300, speed_ramp_rpm_per_s: 100}}
+      - {at_s: 10.0, set: {speed_rpm: 300}}
     end_s: 35
   - name: tr_eccentricity_sweep_1950
     rig: test_rig
@@ -128,17 +138,17 @@ scenarios:
 
   # ------------------------------------------------------------ test_rig, rub
   - {name: tr_heavy_rub_1500, rig: test_rig, seed: 121, noise_um: [0.5, 3.0],
-     description: "rub bar tightened (0.1 mm), permanent contact, below the whirl threshold",
-     start: {speed_rpm: 1500, rub_clearance: 0.1e-3}, end_s: 30}
+     description: "rub bar tightened (0.05 mm), permanent contact, below the whirl threshold",
+     start: {speed_rpm: 1500, rub_clearance: 0.05e-3}, end_s: 30}
   - {name: tr_heavy_rub_2200, rig: test_rig, seed: 122, noise_um: 0.5,
-     start: {speed_rpm: 2200, rub_clearance: 0.1e-3}, end_s: 30}
+     start: {speed_rpm: 2200, rub_clearance: 0.05e-3}, end_s: 30}
   - name: tr_rub_onset_1500
     rig: test_rig
     seed: 123
     noise_um: [0.5, 3.0]
-    description: healthy at 1500 r/min, the rub bar tightened from 2 mm to 0.1 mm at 15 s
+    description: healthy at 1500 r/min, the rub bar tightened from 2 mm to 0.05 mm at 15 s
     start: {speed_rpm: 1500, rub_clearance: 2.0e-3}
-    steps: [{at_s: 15.0, set: {rub_clearance: 0.1e-3}}]
+    steps: [{at_s: 15.0, set: {rub_clearance: 0.05e-3}}]
     end_s: 35
   - name: tr_eccentricity_sweep_rub
     rig: test_rig

@@ -39,6 +39,12 @@ revolutions in the buffer). Scores are multi-label per window over `CLASSES`: `n
 - false alarms on healthy scenarios: episodes (maximal runs of scored windows) reporting a
   fault the truth does not have, per hour of healthy simulated time.
 
+**What the monitor is told.** Each rig's `diagnostics` are DiagnosticsSettings overrides
+(first natural frequency, rub stations …). With `tell_rub_clearance` the monitor also gets
+the rub-bar gap of the start of each run, and the new gap whenever a step moves the bar:
+the pipeline is then rebuilt and the last `buffer_s` of blocks fed to it again, as the
+`diagnostics` node does on a live parameter change.
+
 Runs are deterministic: each scenario's seed fixes the probe noise, the rest is
 deterministic integration. Scenarios run in parallel processes (spawn-safe top-level
 functions) and no ROS graph is involved.
@@ -67,6 +73,7 @@ import yaml
 from rotor_diagnostics.pipeline import Assessment, DiagnosticsPipeline, DiagnosticsSettings
 from rotor_rig_sim.config import ConfigError, RigConfig, load_config
 from rotor_rig_sim.scenario import ScenarioError, ScenarioPlayer, resolve_path, scenario_from_dict
+from rotor_rig_sim.probe_layout import ProbeBlock
 from rotor_rig_sim.simulator import LIMITS, LiveParameters, ParameterError, RigSimulator, validate_change
 
 NORMAL = "normal"
@@ -131,6 +138,9 @@ class MatrixRig:
     config_path: str
     truth: TruthSettings
     diagnostics: Mapping[str, Any] = field(default_factory=dict)
+    #: the monitor is told the rub-bar gap: at the start of each run, and again (pipeline
+    #: rebuilt, recent blocks replayed, as the node does on a live parameter change)
+    #: whenever a step moves the bar
     tell_rub_clearance: bool = False
 
 
@@ -722,10 +732,25 @@ def run_scenario(matrix: FaultMatrix, scenario: MatrixScenario, classifier: Any 
     n = matrix.block_samples
     revolutions = 0.0
     windows: list[WindowRecord] = []
+    recent: deque[ProbeBlock] = deque()
+    tell = rig.tell_rub_clearance and "rub_clearance_um" not in scenario.diagnostics
     while sim.time_s < scenario.end_s - 1e-9:
         for step in player.due(sim.time_s):
             sim.set_parameters(**step.changes)
+            if tell and "rub_clearance" in step.changes:
+                # The operator tells the monitor the new gap, as `ros2 param set` does on the
+                # node: a new pipeline and classifier, the last buffer_s of blocks replayed.
+                settings = replace(settings, rub_clearance_um=step.changes["rub_clearance"] * 1e6)
+                pipeline = DiagnosticsPipeline(settings, classifier=_fresh(classifier))
+                for old in recent:
+                    pipeline.process(old)
         block, state = sim.advance(n)
+        if not hasattr(sim, "clean_positions"):
+            raise RuntimeError("RigSimulator no longer passes its samples through _probe_signals; "
+                               "the fault matrix cannot read the noise-free motion for its truth")
+        recent.append(block)
+        while recent and recent[0].time_s[-1] < block.time_s[-1] - settings.buffer_s:
+            recent.popleft()
         tracker.add(block.time_s, sim.clean_positions, state.speed_rpm, state.rub_contact_fraction)
         revolutions += float(block.keyphasor.sum())
         assessment = pipeline.process(block)

@@ -31,7 +31,7 @@ def always_normal(features, context) -> Verdict:
 def tiny_matrix(*scenarios: dict, grace: float = 64.0) -> FaultMatrix:
     return matrix_from_dict({
         "name": "tiny", "grace_revolutions": grace,
-        "rigs": {"test_rig": {"config": "test_rig.yaml", "lock_hz": 31.0,
+        "rigs": {"test_rig": {"config": "test_rig.yaml", "lock_hz": 30.0,
                               "diagnostics": {"first_natural_hz": 31.0}}},
         "scenarios": list(scenarios)})
 
@@ -68,6 +68,28 @@ def test_rub_truth_is_the_simulators_contact_state():
     assert all(w.reported == "normal" for w in windows)   # the classifier said nothing
 
 
+def test_a_told_rub_clearance_follows_the_bar_and_lets_the_rules_see_permanent_contact():
+    """Tightened mid-run, the disk rests on the bar: no spectral trace, so the rules see the
+    rub only when the monitor is told the new gap (as `ros2 param set` tells the node)."""
+    scenario = {"name": "tighten", "rig": "test_rig", "seed": 6, "noise_um": 0.5,
+                "start": {"speed_rpm": 1500, "rub_clearance": 2.0e-3},
+                "steps": [{"at_s": 4.0, "set": {"rub_clearance": 0.05e-3}}], "end_s": 10.0}
+    reported = {}
+    for tell in (False, True):
+        matrix = matrix_from_dict({
+            "rigs": {"test_rig": {"config": "test_rig.yaml", "lock_hz": 30.0, "tell_rub_clearance": tell,
+                                  "diagnostics": {"first_natural_hz": 31.0,
+                                                  "rules": {"rub_stations": ["disk_c"]}}}},
+            "scenarios": [scenario]})
+        run = run_scenario(matrix, matrix.scenarios[0])
+        late = [w for w in run.windows if w.has_features and w.window_start_s > 5.0]
+        assert late and all(w.truth == "rub" for w in late)
+        assert all(w.reported == "normal" for w in run.windows if w.time_s < 4.0)
+        reported[tell] = {w.reported for w in late}
+    assert reported[True] == {"rub"}
+    assert reported[False] == {"normal"}
+
+
 def test_whirl_truth_appears_above_the_linear_threshold_and_not_below():
     config = load_config("test_rig.yaml")
     threshold = stability_threshold(config, 2.0 * math.pi * 80.0).speed_rpm
@@ -96,7 +118,7 @@ def test_whip_truth_once_half_x_has_passed_the_lock_and_truth_ignores_probe_nois
     quiet, noisy = (run_scenario(matrix, s, always_normal) for s in matrix.scenarios)
     truth = [w.truth for w in quiet.windows if w.has_features]
     assert truth[-1] == "oil_whip" and "oil_whirl" not in truth
-    # The line sits near the lock (31 Hz), well below 1/2X (35.8 Hz).
+    # The line sits near the lock (30-31 Hz), well below 1/2X (35.8 Hz).
     assert abs(quiet.windows[-1].subsync_hz - 31.0) < 2.0
     # Truth comes from the noise-free motion: the same at 0.5 and 3 µm of probe noise.
     assert [w.truth for w in noisy.windows] == [w.truth for w in quiet.windows]
