@@ -514,20 +514,6 @@ def _fresh(obj: Any) -> Any:
 
 
 # ================================================================== truth
-class _TruthSimulator(RigSimulator):
-    """RigSimulator that also keeps each block's noise-free positions (metres, X_A..Y_D).
-
-    The probe noise is added in `_probe_signals` after integration; this override records
-    its input and changes nothing else, so blocks are bit-identical to the node's.
-    """
-
-    clean_positions: np.ndarray
-
-    def _probe_signals(self, samples: np.ndarray) -> np.ndarray:
-        self.clean_positions = np.array(samples[:, :8], dtype=np.float64)
-        return super()._probe_signals(samples)
-
-
 @dataclass(frozen=True)
 class WindowTruth:
     """The simulator's truth over one analysis window."""
@@ -720,7 +706,7 @@ def run_scenario(matrix: FaultMatrix, scenario: MatrixScenario, classifier: Any 
     if rig.tell_rub_clearance and "rub_clearance_um" not in scenario.diagnostics:
         # The operator configures the gap they set at the start of the run.
         settings = replace(settings, rub_clearance_um=params.rub_clearance * 1e6)
-    sim = _TruthSimulator(config, params, seed=scenario.seed)
+    sim = RigSimulator(config, params, seed=scenario.seed)
     if scenario.from_rest:
         sim.reset(at_speed=False)
     pipeline = DiagnosticsPipeline(settings, classifier=_fresh(classifier))
@@ -745,13 +731,10 @@ def run_scenario(matrix: FaultMatrix, scenario: MatrixScenario, classifier: Any 
                 for old in recent:
                     pipeline.process(old)
         block, state = sim.advance(n)
-        if not hasattr(sim, "clean_positions"):
-            raise RuntimeError("RigSimulator no longer passes its samples through _probe_signals; "
-                               "the fault matrix cannot read the noise-free motion for its truth")
         recent.append(block)
         while recent and recent[0].time_s[-1] < block.time_s[-1] - settings.buffer_s:
             recent.popleft()
-        tracker.add(block.time_s, sim.clean_positions, state.speed_rpm, state.rub_contact_fraction)
+        tracker.add(block.time_s, sim.last_positions_m, state.speed_rpm, state.rub_contact_fraction)
         revolutions += float(block.keyphasor.sum())
         assessment = pipeline.process(block)
         if assessment is None:

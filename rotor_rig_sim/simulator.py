@@ -223,7 +223,11 @@ class RigSimulator:
 
     # --- integration -------------------------------------------------------------------
     def advance(self, n_samples: int) -> tuple[ProbeBlock, RigState]:
-        """Integrate one block of n_samples probe samples; return the block and its ground truth."""
+        """Integrate one block of n_samples probe samples; return the block and its ground truth.
+
+        The block's noise-free positions (m, X_A..X_D, Y_A..Y_D, shape (n, 8)) stay in
+        `last_positions_m` until the next call: the truth the fault matrix labels from.
+        """
         t0 = self.time_s
         samples = np.empty((n_samples, N_STATE))
         steps_before = self._stats.copy()
@@ -237,6 +241,7 @@ class RigSimulator:
             self.reset()
             return self.advance(n_samples)
         self._sample_index += n_samples
+        self.last_positions_m = samples[:, :8]
         times = t0 + np.arange(n_samples) * self.sample_dt
         block = ProbeBlock(
             time_s=times,

@@ -12,7 +12,7 @@ import pytest
 from rotor_diagnostics import evaluate as evaluate_cli
 from rotor_diagnostics.classifier import Verdict
 from rotor_diagnostics.fault_matrix import (CLASSES, FaultMatrix, MatrixError, ScenarioRun, TruthSettings,
-                                            TruthTracker, WindowRecord, _TruthSimulator,
+                                            TruthTracker, WindowRecord,
                                             forward_subsync_line, load_matrix, matrix_from_dict,
                                             run_matrix, run_scenario, score)
 from rotor_rig_sim.config import load_config
@@ -125,19 +125,14 @@ def test_whip_truth_once_half_x_has_passed_the_lock_and_truth_ignores_probe_nois
     assert [w.subsync_ratio for w in noisy.windows] == pytest.approx([w.subsync_ratio for w in quiet.windows])
 
 
-def test_truth_simulator_blocks_equal_the_plain_simulators():
+def test_noise_free_positions_differ_from_the_probes_by_the_probe_noise_only():
     config = load_config("test_rig.yaml")
-    params = LiveParameters.from_config(config, speed_rpm=3000.0)
-    plain, truth = RigSimulator(config, params, seed=9), _TruthSimulator(config, params, seed=9)
+    sim = RigSimulator(config, LiveParameters.from_config(config, speed_rpm=3000.0), seed=9)
     for _ in range(5):
-        a, _ = plain.advance(200)
-        b, _ = truth.advance(200)
-        np.testing.assert_array_equal(a.displacement_um, b.displacement_um)
-        np.testing.assert_array_equal(a.keyphasor, b.keyphasor)
-    x, y = b.station("disk_c")
-    clean = truth.clean_positions
-    # noise-free positions differ from the probes by the probe noise only (0.5 µm rms)
-    assert np.std(x - clean[:, 2] * 1e6) == pytest.approx(0.5, rel=0.2)
+        block, _ = sim.advance(200)
+    x, y = block.station("disk_c")
+    clean = sim.last_positions_m
+    assert np.std(x - clean[:, 2] * 1e6) == pytest.approx(0.5, rel=0.2)   # 0.5 µm rms noise
     assert np.std(y - clean[:, 6] * 1e6) == pytest.approx(0.5, rel=0.2)
 
 
