@@ -26,4 +26,4 @@
       whip_fn_tolerance: 0.12
       whip_min_speed_factor: 1.8
       subsync_min_um: 3.0
-      rub_stations: [disk_b, disk_c]
+      rub_stations: [disk_c]          # test_rig has its rub bar at disk 2 only
