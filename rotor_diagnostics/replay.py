@@ -1,12 +1,17 @@
 """CLI `replay`: run the diagnostics over a recorded bag, or republish it with its timing.
 
-    replay BAG [--from T] [--to T] [--report FILE] [--publish [--rate R]]
+    replay BAG [--from T] [--to T] [--report FILE] [--params-file FILE] [--publish [--rate R]]
 
 Offline (default): the bag's probe blocks go through `DiagnosticsPipeline` as fast as it
 runs, with a progress bar on stderr (on a terminal); stdout gets the condition timeline:
 each change of condition with its sim time and the evidence (`values`) of the checks that
 fire (WARN or ERROR). `--report FILE.json|FILE.csv` writes the same timeline to a file.
 `--from` / `--to` select sim time in seconds (the probe blocks' time channel).
+`--params-file FILE`: the diagnostics node's ROS 2 parameters file (e.g.
+config/diagnostics.yaml, the one the launch file gives the node), read as the node reads it
+(its `rotor_diagnostics` / `/**` sections, nested keys as `rules.<name>`), so the timeline
+is the live node's; without it the pipeline's defaults apply (f_n learnt from a run-up,
+unlike the shipped file's 31 Hz: a whip at constant speed is then not recognised as whip).
 
 `--publish`: republishes every recorded topic under its recorded (fully-qualified) name,
 serialised bytes as they are, with the recorded QoS (reliability, durability, depth) and the
@@ -195,6 +200,84 @@ def make_pipeline() -> Pipeline:
     return DiagnosticsPipeline(DiagnosticsSettings())
 
 
+class ParamsFileError(ValueError):
+    """A parameters file that cannot be read or holds values the node would refuse."""
+
+
+def _applies(key: str, node_name: str) -> bool:
+    """Whether a parameters-file section reaches a node named `node_name` in the root
+    namespace, as rcl matches it: `/**`, `/**/name`, `/*`, `/name` and `name` do; `/*/name`
+    (one namespace level) and other nodes' sections do not."""
+    parts = [p for p in key.split("/") if p]
+    if not parts:
+        return False
+    *namespace, name = parts
+    return name in (node_name, "*", "**") and all(p == "**" for p in namespace)
+
+
+def _flatten(values: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    flat: dict[str, Any] = {}
+    for key, value in values.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            flat.update(_flatten(value, name + "."))
+        else:
+            flat[name] = value
+    return flat
+
+
+def parameters_from_file(path: Path | str, node_name: str = "rotor_diagnostics") -> dict[str, Any]:
+    """The parameters a ROS 2 parameters file gives the node (later sections win).
+
+    Raises:
+        ParamsFileError: the file cannot be read or is not a parameters file.
+    """
+    import yaml
+    try:
+        data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError) as exc:
+        raise ParamsFileError(f"--params-file {path}: {exc}") from None
+    if not isinstance(data, dict):
+        raise ParamsFileError(f"--params-file {path}: not a ROS 2 parameters file")
+    values: dict[str, Any] = {}
+    for key, section in data.items():
+        if _applies(str(key), node_name) and isinstance(section, dict):
+            params = section.get("ros__parameters")
+            if isinstance(params, dict):
+                values.update(_flatten(params))
+    return values
+
+
+def make_configured_pipeline(params_file: Path | str) -> Pipeline:
+    """The live node's pipeline (settings and guarded classifier) for a parameters file.
+
+    Names the node does not declare are ignored, as the node ignores them, with a line on
+    stderr.
+
+    Raises:
+        ParamsFileError: the file cannot be read, a value is out of range, or the classifier
+            cannot be loaded (what would stop the node at start-up).
+    """
+    from rotor_diagnostics.node import ALL_PARAMETERS, ClassifierHealth, StartupError, \
+        build_pipeline, parameter_text, settings_from_parameters
+    from rotor_diagnostics.validation import SettingsError
+    given = parameters_from_file(params_file)
+    known = {p.name: p.default for p in ALL_PARAMETERS}
+    unknown = sorted(set(given) - set(known))
+    if unknown:  # the node ignores them too (it declares its parameters, allows no others)
+        print(f"replay: --params-file {params_file}: ignoring {', '.join(unknown)} (not "
+              "parameters of the diagnostics node)", file=sys.stderr)
+    values = dict(known, **{k: v for k, v in given.items() if k in known})
+    try:
+        settings = settings_from_parameters(values)
+        return build_pipeline(settings, str(values["classifier"]), ClassifierHealth())
+    except SettingsError as exc:
+        raise ParamsFileError(f"--params-file {params_file}: parameter {parameter_text(exc)}") \
+            from None
+    except StartupError as exc:
+        raise ParamsFileError(f"--params-file {params_file}: {exc}") from None
+
+
 # ----------------------------------------------------------------------------- --publish
 
 
@@ -309,6 +392,9 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
                         help="start at sim time T (s)")
     parser.add_argument("--to", dest="end", type=float, metavar="T", help="stop at sim time T (s)")
     parser.add_argument("--report", metavar="FILE", help="write the timeline to FILE.json / .csv")
+    parser.add_argument("--params-file", metavar="FILE",
+                        help="the diagnostics node's parameters file (e.g. config/diagnostics.yaml)"
+                             "; default: the pipeline's default settings")
     parser.add_argument("--publish", action="store_true",
                         help="republish the bag's topics with their timing instead")
     parser.add_argument("--rate", type=float, default=1.0, help="--publish speed factor")
@@ -354,11 +440,13 @@ def main(argv: Sequence[str] | None = None) -> int:
             result = _publish_main(argv, args)
             print(f"replay: published {result.blocks} probe blocks of {args.bag}", file=sys.stderr)
         else:
-            result = run_offline(args.bag, make_pipeline(), args.start, args.end)
+            pipeline = make_configured_pipeline(args.params_file) if args.params_file \
+                else make_pipeline()
+            result = run_offline(args.bag, pipeline, args.start, args.end)
             print(result.text())
             if args.report:
                 result.save(args.report)
-    except BagError as exc:
+    except (BagError, ParamsFileError) as exc:
         print(f"replay: {exc}", file=sys.stderr)
         return 2
     except OSError as exc:
