@@ -1,0 +1,111 @@
+"""`make demo` end to end: `python -m rotor_rig_sim.demo --summary-json FILE`.
+
+The demo starts rig_sim and rotor_diagnostics as processes on its own random DDS domain,
+drives the paper's story through their parameter services (about 95 s of sim time at three
+times real time, well under a minute of wall time on two cores) and writes its summary as
+JSON. Checked: exit code 0, both nodes started and stopped cleanly, the printed summary
+(verdict table with a ✓/✗ column and the count of phases that agree), and from the JSON the
+physics the monitor must see: oil whirl in the whirl phase, gone within a few seconds of
+tightening the rub bar (with the simulator in contact), oil whip at 4000 r/min, and a
+sub-synchronous line that stays, smaller, when the bar is tightened at 4000 r/min.
+
+Which verdict the monitor gives in that last phase is not asserted: with the bar tight the
+whip line moves to ~32.4 Hz = 0.486X, above the shipped rules' `whip_max_ratio` 0.48, and
+the rules call it oil whirl (the demo prints that disagreement with a ✗).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parent.parent
+DEMO_TIMEOUT_S = 240.0
+
+
+def faults(condition: str) -> set[str]:
+    return {c for c in condition.split("+") if c not in ("normal", "unknown", "")}
+
+
+def test_demo_runs_the_story_and_summarises_it(tmp_path: Path) -> None:
+    summary_file = tmp_path / "summary.json"
+    env = {**os.environ, "PYTHONPATH": str(REPO), "PYTHONIOENCODING": "utf-8"}
+    env.pop("ROS_DOMAIN_ID", None)  # the demo picks its own private domain
+    proc = subprocess.run([sys.executable, "-m", "rotor_rig_sim.demo", "--summary-json",
+                           str(summary_file)], capture_output=True, text=True, cwd=REPO,
+                          env=env, timeout=DEMO_TIMEOUT_S)
+    out = proc.stdout
+    assert proc.returncode == 0, f"{out[-4000:]}\n{proc.stderr[-4000:]}"
+    assert "Traceback" not in out + proc.stderr
+    assert "rig_sim is up" in out and "rotor_diagnostics is up" in out
+    assert "both nodes stopped cleanly (exit code 0)" in out, out[-3000:]
+    assert "ROS_DOMAIN_ID=" in out and "(localhost only)" in out
+
+    summary = json.loads(summary_file.read_text())
+    assert summary["nodes_started"] == {"rig_sim": True, "rotor_diagnostics": True}
+    assert summary["node_exit_codes"] == {"rig_sim": 0, "rotor_diagnostics": 0}
+    assert not summary["interrupted"]
+    assert summary["wall_s"] < 180.0
+    phases = {p["number"]: p for p in summary["phases"]}
+    assert sorted(phases) == [1, 2, 3, 4, 5]
+
+    # The printed verdict table: one row per phase with ✓ or ✗, then the count.
+    table = out[out.index("verdicts per phase"):]
+    rows = [line for line in table.splitlines() if line[:2].strip().isdigit()]
+    assert len(rows) == 5 and all(("✓" in r) != ("✗" in r) for r in rows)
+    assert sum("✓" in r for r in rows) == summary["agree"]
+    assert f"phases that agree with the truth: {summary['agree']} of 5" in out
+    assert "SIMULATOR'S STATE" in out and "PHASE'S DESIGN" in out
+    for p in phases.values():
+        assert p["agree"] == (faults(p["verdict"]) == faults(p["truth"]["condition"]))
+
+    # Run-up through the critical: no fault.
+    assert phases[1]["verdict"] == "normal" and phases[1]["agree"]
+
+    # Light whirl at 2600 r/min, bar released (no contact in the simulator).
+    whirl = phases[2]
+    assert "oil_whirl" in faults(whirl["verdict"]), whirl
+    assert whirl["truth"]["rub_contact_fraction"] < 0.01
+    assert 0.4 <= whirl["figures"]["subsync_ratio"] <= 0.5
+    assert whirl["agree"]
+
+    # Bar tightened: permanent contact in the simulator, the whirl goes within seconds.
+    tight = phases[3]
+    assert tight["truth"]["rub_contact_fraction"] > 0.5 and "rub" in tight["truth"]["condition"]
+    assert "oil_whirl" not in faults(tight["verdict"]), tight
+    gone = [c for c in summary["timeline"]
+            if tight["start_s"] <= c["time_s"] < tight["end_s"]
+            and "oil_whirl" not in faults(c["condition"]) and c["condition"] != "unknown"]
+    assert gone and gone[0]["time_s"] - tight["start_s"] < 5.0, summary["timeline"]
+    assert tight["figures"]["disk_c_pk_pk_um"] < 0.2 * whirl["figures"]["disk_c_pk_pk_um"]
+
+    # Released and run up to 4000 r/min: oil whip locked near 31 Hz (the bar is touched).
+    whip = phases[4]
+    assert "oil_whip" in faults(whip["verdict"]), whip
+    assert 28.0 <= whip["figures"]["subsync_hz"] <= 34.0
+    assert whip["figures"]["subsync_ratio"] < 0.49
+
+    # Tightened at 4000 r/min: the sub-synchronous line stays, smaller.
+    last = phases[5]
+    assert 28.0 <= last["figures"]["subsync_hz"] <= 34.0
+    assert 100.0 < last["figures"]["subsync_um"] < whip["figures"]["subsync_um"]
+
+
+def test_demo_exits_1_when_a_node_fails_to_start() -> None:
+    """A node that cannot start (here rig_sim given a missing rig file): exit code 1, its
+    own error shown, the other node stopped."""
+    code = ("import sys, rotor_rig_sim.demo as demo\n"
+            "command = demo.rig_command\n"
+            "bad = ['-p', 'config_file:=no_such_rig.yaml']\n"
+            "demo.rig_command = lambda rtf: command(rtf) + bad\n"
+            "sys.exit(demo.main([]))\n")
+    env = {**os.environ, "PYTHONPATH": str(REPO), "PYTHONIOENCODING": "utf-8"}
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                          cwd=REPO, env=env, timeout=120)
+    assert proc.returncode == 1, proc.stdout + proc.stderr
+    assert "demo failed: rig_sim exited with code 2" in proc.stderr
+    assert "no_such_rig.yaml" in proc.stderr and "Traceback" not in proc.stderr
+    assert "'rotor_diagnostics': 0" in proc.stdout  # stopped cleanly all the same
