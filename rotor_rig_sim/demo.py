@@ -615,11 +615,10 @@ def rig_command(realtime_factor: float) -> list[str]:
 
 
 def diagnostics_command() -> list[str]:
-    """The monitor with its shipped parameters; the rub bar is at disk 2 only, and the
-    operator tells it the gap they set (as the fault matrix's `tell_rub_clearance`)."""
+    """The monitor with its shipped parameters, told the rub-bar gap the operator set (as the
+    fault matrix's `tell_rub_clearance`); each phase that moves the bar tells it again."""
     return executable("diagnostics", "rotor_diagnostics.node") + [
         "--ros-args", "--params-file", str(config_path("diagnostics.yaml")),
-        "-p", "rules.rub_stations:=[disk_c]",
         "-p", f"rub_clearance_um:={OPEN_CLEARANCE_M * 1e6!r}"]
 
 
