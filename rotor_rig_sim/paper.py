@@ -226,6 +226,7 @@ class Runner:
         self.started = time.perf_counter()
         self.points = 0
         self.reused = 0
+        self.simulation_s = 0.0
 
     def sweep(self, key: str, config: RigConfig, live: LiveParameters, values: np.ndarray,
               keep: int | None = None, samples_per_rev: int = 32) -> SweepResult:
@@ -237,6 +238,7 @@ class Runner:
         result.save(self.work / key, station="disk_c")
         self.points += values.size
         self.reused += int(result.meta["reused_points"])
+        self.simulation_s += result.meta["compute_s"] + result.meta["reused_compute_s"]
         return result
 
 
@@ -290,8 +292,8 @@ def main(argv: list[str] | None = None) -> int:
     summaries = {key: Summary(result, paper_lives[key].rub_clearance) for key, result in sweeps.items()}
     rig_summaries = {"open": Summary(rig["open"], rig_open.rub_clearance),
                      "tight": Summary(rig["tight"], rig_tight.rub_clearance)}
-    context = Context(paper_rig, test_rig, settings, summaries, rig_summaries, points, experiment, compute_s,
-                      runner.points, runner.reused)
+    context = Context(paper_rig, test_rig, settings, summaries, rig_summaries, points, experiment,
+                      runner.simulation_s, runner.points, runner.reused)
     written = draw_figures(context, figures)
     text = render(context, [p.relative_to(docs).as_posix() for p in written])
     report = docs / "paper-reproduction.md"
@@ -495,13 +497,14 @@ def simulation_rows(ctx: Context) -> list[Row]:
                     "(as in S5), not at 1350 rad/s."))
     # S12 — larger Kc: rub harmonics stronger. Rule: median 2X + 3X over rubbing points ≥ 20 % up.
     harmonics = [s[k].harmonics_um for k in STIFFNESS_CASES]
+    whip_line = max(s["b01_kc7"].sub_max_um("whip"), 1e-9)
     growth = harmonics[2] / harmonics[0] - 1.0 if harmonics[0] else 0.0
     rows.append(Row("larger Kc: rub harmonics (2X, 3X) stronger",
                     "median 2X + 3X over the rubbing points " + ", ".join(f"{h:.2f}" for h in harmonics) +
-                    f" µm ({100 * growth:+.0f} % at 1.1e7)",
+                    f" µm ({100 * growth:+.0f} % at 1.1e7; ≈ {100 * harmonics[2] / whip_line:.1f} % of the whip line)",
                     "agree" if growth >= 0.2 else "partly" if growth > 0.0 else "disagree",
                     f"The harmonics change by {100 * growth:+.0f} % only; in full annular contact they stay "
-                    f"≈ {100 * harmonics[0] / max(s['b01_kc7'].sub_max_um('whip'), 1e-9):.1f} % of the whip line."))
+                    f"≈ {100 * harmonics[0] / whip_line:.1f} % of the whip line."))
     return rows
 
 
@@ -593,18 +596,18 @@ def experiment_rows(ctx: Context, before: dict, after: dict) -> list[Row]:
                                                   "harmonics are too weak to dent it") + "."))
     b, a = before[4000.0], after[4000.0]
     rows.append(Row("4000 r/min, before: oil whip at 31.33 Hz, larger than 1X (frequency lock at f_n)",
-                    f"{b.sub_text}, 1X {b.one_x_um:.0f} µm" + ("" if b.oil == "whip" else
-                    " (the speed sweep's locking rule still reads the line as whirl here: its frequency "
-                    "follows the speed with a slope above 0.25)"),
-                    "agree" if b.has_sub and abs(b.sub_hz - 31.33) <= 1.5 and b.sub_um > b.one_x_um else "partly",
-                    "" if b.oil == "whip" else
-                    "Frequency and size agree; by our locking rule (slope < 0.25) the line still follows "
-                    "the speed slightly at 4000 r/min, so the sweep calls it whirl there."))
+                    f"{b.sub_text}, 1X {b.one_x_um:.0f} µm",
+                    ("agree" if b.oil == "whip" else "partly")
+                    if b.has_sub and abs(b.sub_hz - 31.33) <= 1.5 and b.sub_um > b.one_x_um else "disagree",
+                    "Frequency and size agree, the lock does not: the line's frequency still follows the "
+                    "speed at 4000 r/min (slope above 0.25), so the speed sweep calls it whirl there and whip "
+                    f"only from {_rpm(open_.onset('whip'))}."))
     rows.append(Row("4000 r/min, after tightening: whip stays, its amplitude decreases",
-                    f"{a.sub_text} (before {b.sub_um:.0f} µm)" + ("" if a.oil == "whip" else
-                    " (the tightened bar stiffens the rotor: the line sits nearer ½X, and the locking rule "
-                    "reads it as whirl)"),
-                    "agree" if a.has_sub and a.sub_um < b.sub_um else "disagree", ""))
+                    f"{a.sub_text} (before {b.sub_um:.0f} µm)",
+                    ("agree" if a.oil == "whip" else "partly") if a.has_sub and a.sub_um < b.sub_um else "disagree",
+                    "A large sub-synchronous line stays and shrinks, as in the paper, but with the bar "
+                    f"tightened the speed sweep reads it as whirl up to {_rpm(tight.span('whirl')[1])} "
+                    f"and as whip only from {_rpm(tight.onset('whip'))}." if tight.span("whirl") else ""))
     for rpm in (2600.0, 3000.0):
         b, a = before[rpm], after[rpm]
         rows.append(Row(f"our whirl band, {rpm:.0f} r/min: (the paper's 1800/2000 r/min mechanism) whirl "
@@ -727,8 +730,9 @@ experiment E1–E9; each verdict follows a stated rule in `rotor_rig_sim/paper.p
   bar open.
 - An orbit is *concave* when its area is less than 99.5 % of its convex hull's (last
   revolution of a P1 motion, 64 samples).
-- This run: {compute_min:.1f} min of simulation on {threads} threads for {total_points} points
-  ({reused_points} of them reused from an earlier run's chunks).
+- Simulation: {compute_min:.1f} min on {threads} threads for {total_points} points
+  ({reused_points} of them computed by an earlier, interrupted or identical run and reused
+  from its chunks; the time counts them as they were first computed).
 
 ## The paper's statements, one by one
 

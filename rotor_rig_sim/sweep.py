@@ -289,7 +289,8 @@ class SweepResult:
         samples_per_rev: history samples per revolution.
         config_name: the rig.
         meta: run settings (n_transient, n_keep, steps_per_rev, step_refinement,
-            clearance_m, live parameters, …).
+            clearance_m, live parameters, compute_s of this call, reused_points and the
+            reused_compute_s their chunks once took, …).
     """
 
     parameter: str
@@ -421,9 +422,10 @@ class SweepResult:
                    arrays["history_m"], int(header["samples_per_rev"]), header["config_name"], meta)
 
     def plot(self, kind: str = "bifurcation", **options):
-        """A matplotlib figure of this sweep: "bifurcation" or "cascade" (see `plots`)."""
+        """A matplotlib figure of this sweep: "bifurcation", "cascade" or "point" (give
+        `point=index`); options go to the `plots` function of that name."""
         from . import plots  # noqa: PLC0415  (matplotlib only when a picture is asked for)
-        draw = {"bifurcation": plots.bifurcation_diagram, "cascade": plots.cascade}
+        draw = {"bifurcation": plots.bifurcation_diagram, "cascade": plots.cascade, "point": plots.point_figure}
         if kind not in draw:
             raise ValueError(f"unknown plot {kind!r} (known: {', '.join(draw)})")
         return draw[kind](self, **options)
@@ -529,13 +531,15 @@ def run_sweep(config: RigConfig, live: LiveParameters, parameter: str, values: n
     refinement = np.ones(n, dtype=np.int64)
     pending = []
     done = 0
+    reused_s = 0.0
     for index, start in enumerate(starts):
         stop = min(start + chunk_points, n)
         chunk = store.load(index, stop - start, n_keep, samples_per_rev) if store else None
         if chunk is None:
             pending.append((index, start, stop))
         else:
-            poincare[start:stop], history[start:stop], refinement[start:stop] = chunk
+            poincare[start:stop], history[start:stop], refinement[start:stop], seconds = chunk
+            reused_s += seconds
             done += stop - start
     if progress:
         progress(done, n)
@@ -545,9 +549,10 @@ def run_sweep(config: RigConfig, live: LiveParameters, parameter: str, values: n
         if chunk_limit is not None and computed >= chunk_limit:
             raise SweepIncomplete(done, n)
         sl = slice(start, stop)
+        chunk_started = time.perf_counter()
         _run_chunk(states[sl].copy(), ps[sl], omegas[sl], settings, poincare[sl], history[sl], refinement[sl])
         if store:
-            store.save(index, poincare[sl], history[sl], refinement[sl])
+            store.save(index, poincare[sl], history[sl], refinement[sl], time.perf_counter() - chunk_started)
         computed += 1
         done += stop - start
         if progress:
@@ -555,7 +560,7 @@ def run_sweep(config: RigConfig, live: LiveParameters, parameter: str, values: n
     meta = {**settings, "step_refinement": refinement, "clearance_m": config.bearing.clearance_m,
             "live": {f.name: getattr(live, f.name) for f in fields(live)},
             "omega_rad_s": omega_rad_s, "compute_s": time.perf_counter() - started,
-            "reused_points": n - sum(stop - start for _, start, stop in pending)}
+            "reused_compute_s": reused_s, "reused_points": n - sum(stop - start for _, start, stop in pending)}
     return SweepResult(parameter, values, omegas, poincare, history, samples_per_rev, config.name, meta)
 
 
@@ -640,16 +645,19 @@ class _ChunkStore:
             with np.load(path, allow_pickle=False) as data:
                 if str(data["fingerprint"]) != self.fingerprint:
                     return None
-                chunk = data["poincare"], data["history"], data["refinement"]
+                chunk = data["poincare"], data["history"], data["refinement"], float(data["seconds"])
         except (OSError, KeyError, ValueError):
             return None     # a damaged chunk is computed again
         if chunk[0].shape != (points, n_keep, 8) or chunk[1].shape != (points, n_keep * samples_per_rev, 8):
             return None
         return chunk
 
-    def save(self, index: int, poincare: np.ndarray, history: np.ndarray, refinement: np.ndarray) -> None:
+    def save(self, index: int, poincare: np.ndarray, history: np.ndarray, refinement: np.ndarray,
+             seconds: float) -> None:
+        """Write one finished chunk, with the wall time it took."""
         _atomic(self._path(index), lambda f: np.savez(f, fingerprint=np.array(self.fingerprint),
-                                                      poincare=poincare, history=history, refinement=refinement))
+                                                      poincare=poincare, history=history, refinement=refinement,
+                                                      seconds=np.array(seconds)))
 
 
 # --- oil-film instability from the spectra -------------------------------------------------

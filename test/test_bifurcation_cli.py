@@ -105,3 +105,19 @@ def test_the_console_script_is_declared():
     assert "bifurcation = rotor_rig_sim.bifurcation:main" in setup
     assert subprocess.run([sys.executable, "-m", "rotor_rig_sim.bifurcation", "--help"], capture_output=True,
                           env=subprocess_env(), cwd=str(REPO_ROOT), timeout=60).returncode == 0
+
+
+def test_results_draw_themselves_with_labelled_axes(speed_run):
+    out, _, _ = speed_run
+    result = SweepResult.load(out)
+    bifurcation_axes = result.plot("bifurcation").axes[0]
+    assert bifurcation_axes.get_xlabel() == "speed (rad/s)"
+    assert "µm" in bifurcation_axes.get_ylabel()
+    cascade_axes = result.plot("cascade", style="map", unit="rpm").axes[0]
+    assert cascade_axes.get_ylabel() == "speed (r/min)"
+    assert "Hz" in cascade_axes.get_xlabel()
+    point = result.plot("point", point=1)
+    assert len(point.axes) == 4
+    assert "paper_rig" in point.get_suptitle()
+    with pytest.raises(ValueError, match="unknown plot"):
+        result.plot("pie")
