@@ -16,7 +16,7 @@
     alert_um: 0.0                   # 0 and 0: ISO 7919-3 zones at the bearings
     danger_um: 0.0
     debounce_windows: 3
-    history_s: 30.0
+    history_s: 10.0                 # sub-synchronous trend: short, so a run-up's whirl soon ages out
     spectrum_max_hz: 1000.0
     classifier: ""                  # "module:name" of your own classifier; empty = shipped rules
     rules:                          # the shipped rules' thresholds (rules.<name>); see classifier.py
@@ -25,5 +25,6 @@
       whip_max_ratio: 0.48
       whip_fn_tolerance: 0.12
       whip_min_speed_factor: 1.8
+      whip_half_x_margin: 0.02
       subsync_min_um: 3.0
       rub_stations: [disk_c]          # test_rig has its rub bar at disk 2 only

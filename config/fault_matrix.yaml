@@ -45,6 +45,7 @@ rigs:
     tell_rub_clearance: true
     diagnostics:
       first_natural_hz: 31.0
+      history_s: 10.0                   # as config/diagnostics.yaml
       rules: {rub_stations: [disk_c]}   # the rub bar is at disk 2 only
   paper_rig:
     config: paper_rig.yaml
@@ -58,6 +59,7 @@ rigs:
     tell_rub_clearance: true
     diagnostics:
       first_natural_hz: 70.0
+      history_s: 10.0
       # The stator is at disk 2 only. Below ~1300 r/min 1X is under 3 um; with 3 um probe
       # noise the rub indicators (2X/3X ratio, reverse energy) are then noise, so rub is
       # judged from 5 um of 1X on.

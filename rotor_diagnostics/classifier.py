@@ -30,9 +30,11 @@ passes every verdict through a `Debouncer`, so user classifiers are scored on eq
   Judged only with ≥ `trend_min_points` sightings spanning ≥ `trend_min_speed_span` of speed.
 - *oil whip*: the line counts, does not track speed, and either lies within
   `whip_fn_tolerance` of the first natural frequency f_n (speed ≥ `whip_min_speed_factor`
-  × f_n and ratio ≤ `whip_max_ratio`, or fixed in Hz), or — f_n unknown — is fixed in Hz
-  with a ratio ≤ `whip_max_ratio`. The ratio condition is what separates whip from a whirl
-  near ½X that is merely approaching f_n.
+  × f_n and ½X beyond f_n by `whip_half_x_margin`, or fixed in Hz), or — f_n unknown — is
+  fixed in Hz with a ratio ≤ `whip_max_ratio`. Judging "½X has passed f_n" rather than a
+  fixed ratio keeps whip recognised when a tightened rub bar stiffens the rotor and moves
+  the lock up to 0.486X (the rig's whirl itself runs at 0.48–0.49X); without f_n the
+  ratio is what separates whip from a whirl near ½X that is merely approaching it.
 - *oil whirl*: the line counts, is not whip, is not fixed in Hz, is not locked at exactly
   ½X (within `exact_order_tolerance`, or two stationary keyphasor dots: that is a rub
   subharmonic), and its ratio lies in [`whirl_ratio_min`, `whirl_ratio_max`]. In the rig
@@ -150,6 +152,7 @@ class RuleThresholds:
     whip_max_ratio: float = 0.48
     whip_fn_tolerance: float = 0.12
     whip_min_speed_factor: float = 1.8
+    whip_half_x_margin: float = 0.02
     trend_tracks_min_slope: float = 0.75
     trend_fixed_max_slope: float = 0.4
     trend_min_points: int = 4
@@ -176,6 +179,7 @@ class RuleThresholds:
         check_number(o, "whip_max_ratio", self.whip_max_ratio, 0.05, 0.95)
         check_number(o, "whip_fn_tolerance", self.whip_fn_tolerance, 0.0, 0.5, low_open=True)
         check_number(o, "whip_min_speed_factor", self.whip_min_speed_factor, 1.0, 5.0)
+        check_number(o, "whip_half_x_margin", self.whip_half_x_margin, 0.0, 0.5)
         check_number(o, "trend_tracks_min_slope", self.trend_tracks_min_slope, 0.0, 2.0)
         check_number(o, "trend_fixed_max_slope", self.trend_fixed_max_slope, 0.0,
                      self.trend_tracks_min_slope)
@@ -336,7 +340,7 @@ def classify_rules(features: WindowFeatures, context: ClassifierContext) -> Verd
 
 _SUBSYNC_THRESHOLDS = ("subsync_min_um", "subsync_min_ratio_to_1x", "subsync_min_snr",
                        "whirl_ratio_min", "whirl_ratio_max", "whip_max_ratio", "whip_fn_tolerance",
-                       "whip_min_speed_factor", "trend_tracks_min_slope", "trend_fixed_max_slope",
+                       "whip_min_speed_factor", "whip_half_x_margin", "trend_tracks_min_slope", "trend_fixed_max_slope",
                        "trend_min_points", "trend_min_speed_span")
 
 
@@ -385,13 +389,16 @@ def _whirl_whip(features: WindowFeatures, plane: PlaneFeatures,
     near_fn = fn is not None and abs(line.frequency_hz - fn) <= th.whip_fn_tolerance * fn
     fast = fn is not None and f1x >= th.whip_min_speed_factor * fn
     below_half = ratio <= th.whip_max_ratio
+    half_past_fn = fn is not None and 0.5 * f1x >= (1.0 + th.whip_half_x_margin) * fn
     locked_half = abs(ratio - 0.5) <= th.exact_order_tolerance or plane.orbit.keyphasor_dots == 2
     evidence["near_first_natural"] = near_fn
+    evidence["half_x_past_first_natural"] = half_past_fn
     evidence["locked_half_x"] = locked_half
     if tracks:
         whip = False
     elif fn is not None:
-        whip = near_fn and ((fast and below_half) or fixed)
+        # Whip: the line sits at f_n although ½X has run past it (it no longer follows ½X).
+        whip = near_fn and ((fast and half_past_fn) or fixed)
     else:
         whip = fixed and below_half
     whirl = (not whip) and (not fixed) and (not locked_half) and \

@@ -190,10 +190,12 @@ _RULE_TABLE: tuple[tuple[str, str, float, float], ...] = (
     ("subsync_min_snr", "… and at least this times the noise floor [-]", 0.0, 1e6),
     ("whirl_ratio_min", "lowest ratio to 1X called oil whirl [-]", 0.05, 0.95),
     ("whirl_ratio_max", "highest ratio to 1X called oil whirl (≥ whirl_ratio_min) [-]", 0.05, 0.95),
-    ("whip_max_ratio", "highest ratio to 1X of a line near f_n called oil whip [-]", 0.05, 0.95),
+    ("whip_max_ratio", "highest ratio to 1X of a line fixed in Hz called oil whip when f_n is "
+                       "unknown [-]", 0.05, 0.95),
     ("whip_fn_tolerance", "relative distance to f_n within which a line is locked at f_n "
                           "(> 0) [-]", 0.0, 0.5),
     ("whip_min_speed_factor", "oil whip needs 1X ≥ this × f_n [-]", 1.0, 5.0),
+    ("whip_half_x_margin", "oil whip at f_n needs ½X ≥ (1 + this) × f_n [-]", 0.0, 0.5),
     ("trend_tracks_min_slope", "d ln f / d ln speed from which a line tracks speed [-]", 0.0, 2.0),
     ("trend_fixed_max_slope", "|d ln f / d ln speed| up to which a line is fixed in Hz "
                               "(≤ trend_tracks_min_slope) [-]", 0.0, 2.0),

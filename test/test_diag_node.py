@@ -344,7 +344,8 @@ def test_zero_means_none_and_the_shipped_file_is_valid() -> None:
         assert type(flat[p.name]) is type(p.default), (p.name, flat[p.name])
     settings = settings_from_parameters(flat)
     assert settings.first_natural_hz == FIRST_NATURAL_HZ
-    assert settings.rules == RuleThresholds()
+    # The shipped rules, except that test_rig's only stator is at disk 2.
+    assert settings.rules == replace(RuleThresholds(), rub_stations=("disk_c",))
 
 
 def test_spectrum_layout_round_trips() -> None:
