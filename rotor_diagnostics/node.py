@@ -479,6 +479,9 @@ class DiagnosticsNode(Node):
         self._values = values
         self._pipeline = pipeline
         latest = self._replay()
+        if self._last_block_wall is not None:
+            # The replay took wall time the stream did not lose: do not count it as silence.
+            self._last_block_wall = time.monotonic()
         self.get_logger().info(
             "settings changed (" + ", ".join(f"{k} = {_value_text(v)}" for k, v in changes.items())
             + f"): pipeline rebuilt from the last {len(self._recent)} blocks")
