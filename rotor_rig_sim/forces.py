@@ -14,7 +14,7 @@ from numba import njit
 HALF_PI = 0.5 * math.pi
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def short_bearing_force_nd(x: float, y: float, u_x: float, u_y: float) -> tuple[float, float]:
     """Nondimensional short-bearing (Capone) oil-film force on the journal, without ρ.
 
@@ -22,14 +22,15 @@ def short_bearing_force_nd(x: float, y: float, u_x: float, u_y: float) -> tuple[
         x, y: journal position over radial clearance C, x² + y² < 1.
         u_x, u_y: the two "squeeze-corrected" coordinates of model.md,
             u_x = x − 2y', u_y = y + 2x' (any positive common scale factor is allowed:
-            only their direction enters here).
+            only their direction enters here); not both zero.
 
     Returns:
         (gx, gy) with f = ρ · g, where ρ = |(u_x, u_y)| in nondimensional units.
     """
-    alpha = math.atan2(u_y, u_x) - math.pi
-    sin_a = math.sin(alpha)
-    cos_a = math.cos(alpha)
+    # α = atan2(u_y, u_x) − π, so cos α = −u_x/ρ and sin α = −u_y/ρ: no trigonometry needed.
+    rho = math.sqrt(u_x * u_x + u_y * u_y)
+    cos_a = -u_x / rho
+    sin_a = -u_y / rho
     q = 1.0 - x * x - y * y
     sqrt_q = math.sqrt(q)
     u = y * cos_a - x * sin_a
@@ -42,17 +43,19 @@ def short_bearing_force_nd(x: float, y: float, u_x: float, u_y: float) -> tuple[
     return gx, gy
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def short_bearing_force_nd_full(x: float, y: float, xp: float, yp: float) -> tuple[float, float]:
     """Nondimensional oil-film force (fx, fy) of model.md, with x' = dx/dτ, τ = ωt."""
     u_x = x - 2.0 * yp
     u_y = y + 2.0 * xp
     rho = math.sqrt(u_x * u_x + u_y * u_y)
+    if rho == 0.0:   # journal at the centre and at rest: no film pressure
+        return 0.0, 0.0
     gx, gy = short_bearing_force_nd(x, y, u_x, u_y)
     return rho * gx, rho * gy
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def oil_film_force(
     pos_x: float, pos_y: float, vel_x: float, vel_y: float, omega: float,
     film_coefficient: float, clearance: float,
@@ -101,7 +104,7 @@ def oil_film_force(
 SLIP_VELOCITY_M_S = 0.01
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rub_force(
     pos_x: float, pos_y: float, vel_x: float, vel_y: float, omega: float,
     clearance: float, stiffness: float, friction: float, disk_radius: float,
@@ -129,7 +132,7 @@ def rub_force(
     return -normal * nx + tangential * ny, -normal * ny - tangential * nx
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def unbalance_force(
     mass_eccentricity: float, theta: float, omega: float, omega_dot: float,
 ) -> tuple[float, float]:

@@ -44,7 +44,7 @@ STAT_REJECTED = 1
 STAT_FORCED = 2  # steps accepted at the minimum step size without meeting the tolerance
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _error_norm(y0: np.ndarray, y1: np.ndarray, err: np.ndarray, clearance: float, omega: float,
                 tolerance: float) -> float:
     """RMS of the local error scaled by tolerance·(C + |x|) for positions, ·C·ω for velocities."""
@@ -58,7 +58,7 @@ def _error_norm(y0: np.ndarray, y1: np.ndarray, err: np.ndarray, clearance: floa
     return math.sqrt(total / 17.0)
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples: int,
                       p: np.ndarray, h: float, tolerance: float, max_step: float,
                       out: np.ndarray, stats: np.ndarray, max_steps: int = -1) -> float:
@@ -155,7 +155,7 @@ def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples:
     return h
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rk4_step(t: float, state: np.ndarray, h: float, p: np.ndarray, k1: np.ndarray, k2: np.ndarray,
              k3: np.ndarray, k4: np.ndarray, tmp: np.ndarray) -> None:
     """One classical RK4 step of length h, in place."""
@@ -189,7 +189,7 @@ RW_C2 = RW_A21
 RW_C3 = RW_A31 + RW_A32
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _lu_factor(m: np.ndarray, pivot: np.ndarray) -> None:
     """In-place LU factorisation with partial pivoting of a small dense matrix."""
     n = m.shape[0]
@@ -210,7 +210,7 @@ def _lu_factor(m: np.ndarray, pivot: np.ndarray) -> None:
                 m[row, k] -= factor * m[col, k]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _lu_solve(m: np.ndarray, pivot: np.ndarray, b: np.ndarray) -> None:
     """Solve m x = b in place, m from _lu_factor."""
     n = m.shape[0]
@@ -227,7 +227,7 @@ def _lu_solve(m: np.ndarray, pivot: np.ndarray, b: np.ndarray) -> None:
         b[i] /= m[i, i]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _stage_solve(lu: np.ndarray, pivot: np.ndarray, d_pos: np.ndarray, hg: float, r: np.ndarray,
                  k: np.ndarray, tmp8: np.ndarray) -> None:
     """k = (I − hγJ)⁻¹ r for J = [[0, I], [A, B]] via the 8×8 Schur complement."""
@@ -243,7 +243,7 @@ def _stage_solve(lu: np.ndarray, pivot: np.ndarray, d_pos: np.ndarray, hg: float
     k[THETA] = r[THETA]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _jacobian_times(d_pos: np.ndarray, d_vel: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
     """out = J v for J = [[0, I], [A, B]] (θ row zero)."""
     for i in range(8):
@@ -255,7 +255,7 @@ def _jacobian_times(d_pos: np.ndarray, d_vel: np.ndarray, v: np.ndarray, out: np
     out[THETA] = 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_samples: int,
                             p: np.ndarray, h: float, tolerance: float, max_step: float,
                             out: np.ndarray, stats: np.ndarray, max_steps: int = -1) -> float:

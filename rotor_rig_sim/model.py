@@ -85,7 +85,7 @@ def set_speed_profile(p: np.ndarray, omega_start: float, t_start: float, omega_t
     p[P_RAMP] = ramp_rad_s2 if ramp_rad_s2 > 0.0 else math.inf
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def speed_at(t: float, p: np.ndarray) -> tuple[float, float]:
     """Shaft speed ω (rad/s) and acceleration ω̇ (rad/s²) at time t."""
     w0 = p[P_OMEGA_START]
@@ -105,7 +105,7 @@ def speed_at(t: float, p: np.ndarray) -> tuple[float, float]:
     return w, -rate
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _station_acceleration(s: np.ndarray, p: np.ndarray, i: int, fx: float, fy: float,
                           ds: np.ndarray) -> None:
     """Newton's law for station i given its external force (fx, fy): fills ds."""
@@ -123,7 +123,7 @@ def _station_acceleration(s: np.ndarray, p: np.ndarray, i: int, fx: float, fy: f
     ds[12 + i] = (fy - mass * p[P_GRAVITY] - c * s[12 + i] - ky) / mass
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def station_force(i: int, x: float, y: float, vx: float, vy: float, omega: float,
                   p: np.ndarray) -> tuple[float, float]:
     """The state-dependent nonlinear force on station i: oil film at A/D, rub at B/C (N)."""
@@ -136,7 +136,7 @@ def station_force(i: int, x: float, y: float, vx: float, vy: float, omega: float
                      p[P_DISK_RADIUS])
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def rhs(t: float, s: np.ndarray, p: np.ndarray, ds: np.ndarray) -> None:
     """ds = d(state)/dt for state s at time t (model.md, dimensional form)."""
     omega, omega_dot = speed_at(t, p)
@@ -152,7 +152,7 @@ def rhs(t: float, s: np.ndarray, p: np.ndarray, ds: np.ndarray) -> None:
     ds[THETA] = omega
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def acceleration_jacobian(t: float, s: np.ndarray, p: np.ndarray, d_pos: np.ndarray,
                           d_vel: np.ndarray) -> None:
     """∂(accelerations)/∂(positions) and ∂/∂(velocities), both 8×8, at state s.

@@ -156,6 +156,18 @@ class RigSimulator:
         self._initial = parameters or LiveParameters.from_config(config)
         self.parameters = self._initial
         self.reset()
+        self._compile_integrators()
+
+    def _compile_integrators(self) -> None:
+        """Run both integrators for one sample on a copy of the state.
+
+        numba compiles on first call: doing it here, at start-up, keeps a first switch to
+        the stiff method (at whirl onset) from stalling a live rig for seconds.
+        """
+        out = np.empty((1, N_STATE))
+        for integrate in INTEGRATORS:
+            integrate(self._state.copy(), self.time_s, self.sample_dt, 1, self._p, self.sample_dt,
+                      self.tolerance, self.max_step, out, np.zeros(3, dtype=np.int64), -1)
 
     # --- state -----------------------------------------------------------------------
     def reset(self, at_speed: bool = True) -> None:

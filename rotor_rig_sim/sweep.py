@@ -62,7 +62,7 @@ TWO_PI = 2.0 * math.pi
 MAX_REFINEMENT = 64
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _revolution(state: np.ndarray, p: np.ndarray, t0: float, h: float, steps: int, every: int,
                 history: np.ndarray, row: int, record: bool, work: np.ndarray) -> bool:
     """One revolution of `steps` RK4 steps from t0; False if the state left the finite range."""
@@ -76,7 +76,7 @@ def _revolution(state: np.ndarray, p: np.ndarray, t0: float, h: float, steps: in
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _run_point(state: np.ndarray, p: np.ndarray, omega: float, n_transient: int, n_keep: int,
                steps_per_rev: int, history_every: int, poincare: np.ndarray, history: np.ndarray) -> int:
     """Integrate one sweep point; returns the largest step refinement any revolution needed.
@@ -108,7 +108,7 @@ def _run_point(state: np.ndarray, p: np.ndarray, omega: float, n_transient: int,
     return worst
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def _run_points(states: np.ndarray, ps: np.ndarray, omegas: np.ndarray, n_transient: int, n_keep: int,
                 steps_per_rev: int, history_every: int, poincare: np.ndarray, history: np.ndarray,
                 refinement: np.ndarray) -> None:
