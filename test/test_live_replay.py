@@ -161,15 +161,18 @@ def test_replay_of_a_live_bag_gives_the_live_verdicts(
     assert counts["/rotor/probes"] == len(blocks)
     # One rotor/condition message per live assessment (heartbeats repeat only /diagnostics);
     # the recorder stops between the two publishes of the last one at worst.
+    # Before any block the live node says unknown, "no probe data yet" (its staleness timer):
+    # not a verdict on data, and the recorder may or may not have caught it. Not compared.
+    if assessments[0][1] == "unknown":
+        assert "no probe data yet" in assessments[0][2]["condition"]["_message"]
+        assessments = [a for a in assessments if a[0] > 0.0 or a[1] != "unknown"]
+    if live and live[0] == "unknown":
+        live = live[1:]
     assert 0 <= len(assessments) - len(live) <= 1, (len(live), len(assessments))
     assert collapse(live) == collapse([c for _, c, _ in assessments])[:len(collapse(live))]
 
     # The live verdict sequence and the sim time of each change (the condition status's
-    # time_s: the end of the analysis window). Before any block the live node says unknown,
-    # "no probe data yet" (its staleness timer): not a verdict on data, not compared.
-    if assessments[0][1] == "unknown":
-        assert "no probe data yet" in assessments[0][2]["condition"]["_message"]
-        assessments = [a for a in assessments if a[0] > 0.0 or a[1] != "unknown"]
+    # time_s: the end of the analysis window).
     live_changes = []
     for t, condition, _ in assessments:
         if not live_changes or condition != live_changes[-1][1]:
