@@ -59,6 +59,16 @@ def _error_norm(y0: np.ndarray, y1: np.ndarray, err: np.ndarray, clearance: floa
 
 
 @njit(cache=True, error_model="numpy")
+def _sample_at_step(out: np.ndarray, state: np.ndarray, t0: float, sample_dt: float,
+                    n_samples: int, next_sample: int, t: float) -> int:
+    """Write `state` into every sample slot that falls exactly at time t; the next slot."""
+    while next_sample < n_samples and t0 + next_sample * sample_dt <= t + 1e-15:
+        out[next_sample, :] = state
+        next_sample += 1
+    return next_sample
+
+
+@njit(cache=True, error_model="numpy")
 def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples: int,
                       p: np.ndarray, h: float, tolerance: float, max_step: float,
                       out: np.ndarray, stats: np.ndarray, max_steps: int = -1) -> float:
@@ -80,9 +90,7 @@ def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples:
     taken = 0
     rhs(t, state, p, k1)
     while True:
-        while next_sample < n_samples and t0 + next_sample * sample_dt <= t + 1e-15:
-            out[next_sample, :] = state
-            next_sample += 1
+        next_sample = _sample_at_step(out, state, t0, sample_dt, n_samples, next_sample, t)
         if t >= t_end - 1e-15:
             break
         h = min(h, max_step, t_end - t)
@@ -280,9 +288,7 @@ def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_sa
     taken = 0
     rhs(t, state, p, f0)
     while True:
-        while next_sample < n_samples and t0 + next_sample * sample_dt <= t + 1e-15:
-            out[next_sample, :] = state
-            next_sample += 1
+        next_sample = _sample_at_step(out, state, t0, sample_dt, n_samples, next_sample, t)
         if t >= t_end - 1e-15:
             break
         h = min(h, max_step, t_end - t)
