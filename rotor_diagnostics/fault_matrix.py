@@ -68,10 +68,9 @@ from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
-import yaml
 
 from rotor_diagnostics.pipeline import Assessment, DiagnosticsPipeline, DiagnosticsSettings
-from rotor_rig_sim.config import ConfigError, RigConfig, load_config
+from rotor_rig_sim.config import ConfigError, RigConfig, load_config, read_yaml
 from rotor_rig_sim.scenario import ScenarioError, ScenarioPlayer, resolve_path, scenario_from_dict
 from rotor_rig_sim.probe_layout import ProbeBlock
 from rotor_rig_sim.simulator import LIMITS, LiveParameters, ParameterError, RigSimulator, validate_change
@@ -416,12 +415,7 @@ def load_matrix(path: str | os.PathLike[str] = DEFAULT_MATRIX) -> FaultMatrix:
         file = resolve_path(str(path), "", "fault matrix")
     except ConfigError as error:
         raise MatrixError(str(error)) from None
-    try:
-        data = yaml.safe_load(file.read_text())
-    except (OSError, UnicodeDecodeError) as error:
-        raise MatrixError(f"{file}: cannot be read ({error})") from None
-    except yaml.YAMLError as error:
-        raise MatrixError(f"{file}: not valid YAML ({' '.join(str(error).split())})") from None
+    data = read_yaml(file, MatrixError)
     try:
         return matrix_from_dict(data, str(file), file.parent)
     except MatrixError as error:

@@ -300,6 +300,16 @@ def resolve_config_path(name_or_path: str) -> Path:
                       f"directory and {', '.join(str(d) for d in searched)})")
 
 
+def read_yaml(path: Path, error: type[ConfigError] = ConfigError) -> Any:
+    """Parse a YAML file; an unreadable file or bad YAML raises `error` naming the file."""
+    try:
+        return yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as cause:
+        raise error(f"{path}: cannot be read ({cause})") from None
+    except yaml.YAMLError as cause:
+        raise error(f"{path}: not valid YAML ({' '.join(str(cause).split())})") from None
+
+
 def load_config(name_or_path: str | Path) -> RigConfig:
     """Load and validate a rig configuration YAML file.
 
@@ -307,10 +317,7 @@ def load_config(name_or_path: str | Path) -> RigConfig:
         ConfigError: the file is missing, not YAML, or has an invalid value.
     """
     path = resolve_config_path(str(name_or_path))
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as error:
-        raise ConfigError(f"{path}: not valid YAML ({error})") from None
+    data = read_yaml(path)
     try:
         return config_from_dict(data, str(path))
     except ConfigError as error:

@@ -22,9 +22,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import yaml
 
-from .config import CONFIG_DIR, ConfigError
+from .config import CONFIG_DIR, ConfigError, read_yaml
 from .simulator import LIMITS, LiveParameters, ParameterError, validate_change
 
 SCENARIO_SUBFOLDER = "scenarios"
@@ -198,12 +197,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         path = resolve_scenario_path(str(name_or_path))
     except ConfigError as error:
         raise ScenarioError(str(error)) from None
-    try:
-        data = yaml.safe_load(path.read_text())
-    except (OSError, UnicodeDecodeError) as error:
-        raise ScenarioError(f"{path}: cannot be read ({error})") from None
-    except yaml.YAMLError as error:
-        raise ScenarioError(f"{path}: not valid YAML ({' '.join(str(error).split())})") from None
+    data = read_yaml(path, ScenarioError)
     try:
         return scenario_from_dict(data, default_name=path.stem)
     except ScenarioError as error:

@@ -1,0 +1,92 @@
+"""Rig configuration: every bad value is named with its value and allowed range."""
+
+import copy
+import math
+
+import pytest
+import yaml
+
+from rotor_rig_sim.config import CONFIG_DIR, ConfigError, ShortBearingWarning, config_from_dict, load_config
+
+
+@pytest.fixture()
+def good() -> dict:
+    return yaml.safe_load((CONFIG_DIR / "test_rig.yaml").read_text())
+
+
+def rejected(data: dict) -> str:
+    with pytest.raises(ConfigError) as info:
+        config_from_dict(data)
+    return str(info.value)
+
+
+@pytest.mark.parametrize("name", ["test_rig.yaml", "paper_rig.yaml"])
+def test_shipped_configurations_load_and_are_asymmetric(name):
+    config = load_config(name)
+    k1, _, k3 = config.shaft_stiffness_n_per_m
+    assert config.mass_kg[1] != config.mass_kg[2] or k1 != k3
+
+
+def test_negative_mass_names_the_field_value_and_range(good):
+    data = copy.deepcopy(good)
+    data["stations"]["mass_kg"][2] = -1.0
+    message = rejected(data)
+    assert "stations.mass_kg[2]" in message and "-1" in message and "(0, 10000]" in message
+
+
+@pytest.mark.parametrize("clearance", [0.0, -1e-4])
+def test_bearing_clearance_must_be_positive(good, clearance):
+    data = copy.deepcopy(good)
+    data["bearing"]["clearance_m"] = clearance
+    message = rejected(data)
+    assert "bearing.clearance_m" in message and "(0, 0.01]" in message
+
+
+def test_rub_clearance_must_be_positive_and_null_means_no_stator(good):
+    data = copy.deepcopy(good)
+    data["rub"]["clearance_m"]["disk_c"] = 0.0
+    assert "rub.clearance_m.disk_c" in rejected(data)
+    data["rub"]["clearance_m"]["disk_c"] = None
+    assert math.isinf(config_from_dict(data).rub.clearance_m["disk_c"])
+
+
+def test_unknown_keys_are_errors_not_silently_ignored(good):
+    data = copy.deepcopy(good)
+    data["bearing"]["viscosity"] = 0.1
+    message = rejected(data)
+    assert "bearing.viscosity" in message and "unknown key" in message
+    data = copy.deepcopy(good)
+    data["probes"]["noise"] = 1.0
+    assert "probes.noise" in rejected(data)
+
+
+def test_missing_and_non_numeric_values(good):
+    data = copy.deepcopy(good)
+    del data["bearing"]["radius_m"]
+    assert "bearing.radius_m: missing" in rejected(data)
+    data = copy.deepcopy(good)
+    data["rub"]["friction"] = "rough"
+    assert "rub.friction" in rejected(data) and "rough" in rejected(data)
+
+
+def test_long_bearing_warns_that_short_bearing_theory_does_not_hold(good):
+    data = copy.deepcopy(good)
+    data["bearing"]["length_m"] = 2.0 * data["bearing"]["radius_m"]    # L/D = 1
+    with pytest.warns(ShortBearingWarning, match="L/D = 1.00"):
+        config_from_dict(data)
+
+
+def test_exponent_without_a_dot_is_a_number(good):
+    """PyYAML reads 2.1e11 as text (YAML 1.1); the config takes it as the number it means."""
+    data = copy.deepcopy(good)
+    data["shaft"]["youngs_modulus_pa"] = "2.1e11"
+    assert config_from_dict(data).shaft_stiffness_n_per_m == load_config("test_rig.yaml").shaft_stiffness_n_per_m
+
+
+def test_missing_file_and_bad_yaml_are_one_clear_error(tmp_path):
+    with pytest.raises(ConfigError, match="not found"):
+        load_config(tmp_path / "nope.yaml")
+    broken = tmp_path / "broken.yaml"
+    broken.write_text("stations: [unclosed\n")
+    with pytest.raises(ConfigError, match="not valid YAML"):
+        load_config(broken)
