@@ -20,7 +20,7 @@ from .probe_layout import ProbeBlock
 
 RPM_TO_RAD_S = math.pi / 30.0
 TWO_PI = 2.0 * math.pi
-DEFAULT_TOLERANCE = 1e-6
+DEFAULT_TOLERANCE = 3e-7
 MAX_STEP_S = 1e-3
 
 # The two integrators and the relative cost of one of their steps (measured: DP5 is six

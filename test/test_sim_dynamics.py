@@ -1,5 +1,6 @@
 """Statics, linear analysis and integration of the rig against independent references."""
 
+import copy
 import math
 from dataclasses import replace
 
@@ -11,7 +12,7 @@ from rotor_rig_sim.config import load_config
 from rotor_rig_sim.forces import oil_film_force
 from rotor_rig_sim.integrator import integrate_samples, integrate_samples_stiff
 from rotor_rig_sim.model import N_STATE, build_parameters
-from rotor_rig_sim.simulator import LiveParameters, RigSimulator
+from rotor_rig_sim.simulator import DEFAULT_TOLERANCE, LiveParameters, RigSimulator
 from rotor_rig_sim.sweep import point_parameters, run_sweep
 
 
@@ -110,16 +111,27 @@ def test_linear_stability_threshold_separates_decay_from_growth(paper_rig):
     assert late_over_early(above) > 2.0
 
 
-def test_halving_the_step_changes_a_one_second_response_by_less_than_a_thousandth_of_c(test_rig):
-    """Tolerance / 32 halves a DP5 step (local error ∝ h⁵)."""
-    params = LiveParameters.from_config(test_rig, speed_rpm=1800.0)
+@pytest.mark.parametrize("rig, speed_rpm, settle_s", [("test_rig.yaml", 1800.0, 0.0),
+                                                      ("paper_rig.yaml", 6685.0, 2.0)])
+def test_halving_the_step_changes_a_one_second_response_by_less_than_a_thousandth_of_c(
+        rig, speed_rpm, settle_s):
+    """Tolerance / 32 halves a DP5 step (local error ∝ h⁵); the shipped tolerance is checked.
+
+    The paper rig at 700 rad/s whirls against its stator (C = 0.2 mm: the bound is 0.2 µm)
+    and the simulator switches between its integrators; it is compared once the whirl has
+    grown (2 s), since during the exponential growth any difference grows with it.
+    """
+    config = load_config(rig)
+    sim = RigSimulator(config, LiveParameters.from_config(config, speed_rpm=speed_rpm))
+    for _ in range(int(settle_s / 0.02)):
+        sim.advance(200)
     final = []
-    for tolerance in (1e-6, 1e-6 / 32):
-        sim = RigSimulator(test_rig, params, tolerance=tolerance)
-        blocks = [sim.advance(200)[0].displacement_um for _ in range(50)]
-        final.append(np.hstack(blocks))
+    for tolerance in (DEFAULT_TOLERANCE, DEFAULT_TOLERANCE / 32):
+        run = copy.deepcopy(sim)
+        run.tolerance = tolerance
+        final.append(np.hstack([run.advance(200)[0].displacement_um for _ in range(50)]))
     difference_m = np.abs(final[0] - final[1]).max() * 1e-6
-    assert difference_m < 1e-3 * test_rig.bearing.clearance_m
+    assert difference_m < 1e-3 * config.bearing.clearance_m
 
 
 @pytest.fixture(scope="module")
@@ -141,8 +153,8 @@ def integrate_from(sim, integrate, tolerance, n):
 
 def test_halving_the_stiff_step_changes_a_one_second_whirl_by_less_than_a_thousandth_of_c(test_rig, whirling):
     """Tolerance / 16 halves a ROS34PW2 step (local error ∝ h⁴)."""
-    coarse = integrate_from(whirling, integrate_samples_stiff, 1e-6, 10000)
-    fine = integrate_from(whirling, integrate_samples_stiff, 1e-6 / 16, 10000)
+    coarse = integrate_from(whirling, integrate_samples_stiff, DEFAULT_TOLERANCE, 10000)
+    fine = integrate_from(whirling, integrate_samples_stiff, DEFAULT_TOLERANCE / 16, 10000)
     assert np.abs(coarse - fine).max() < 1e-3 * test_rig.bearing.clearance_m
 
 
