@@ -283,6 +283,20 @@ def load_classifier(spec: str, thresholds: RuleThresholds | None = None) -> Clas
 
 
 # ---------------------------------------------------------------------------- debounce
+def check_verdict(verdict: Any, source: str = "") -> Verdict:
+    """`verdict` if it is a Verdict judging only `CONDITIONS`; else TypeError / ValueError.
+
+    `source` starts the message (e.g. "classifier my_rules "), so the error names who erred.
+    """
+    if not isinstance(verdict, Verdict):
+        raise TypeError(f"{source}returned {type(verdict).__name__}, not a Verdict")
+    strange = [f.condition for f in verdict.findings if f.condition not in CONDITIONS]
+    if strange:
+        raise ValueError(f"{source}judged {', '.join(map(repr, strange))}; conditions are "
+                         f"{', '.join(CONDITIONS)}")
+    return verdict
+
+
 class Debouncer:
     """Per-condition debounce: a condition appears or clears only after `windows` consecutive
     windows agree. Unknown verdicts pass through at once and restart the debounce (all absent).

@@ -78,8 +78,8 @@ from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, String
 
-from rotor_diagnostics.classifier import CONDITIONS, Classifier, RuleClassifier, RuleThresholds, \
-    Verdict, load_classifier
+from rotor_diagnostics.classifier import Classifier, RuleClassifier, RuleThresholds, Verdict, \
+    check_verdict, load_classifier
 from rotor_diagnostics.levels import Level
 from rotor_diagnostics.pipeline import Assessment, CheckStatus, DiagnosticsPipeline, \
     DiagnosticsSettings, Spectrum
@@ -320,13 +320,7 @@ class GuardedClassifier:
 
     def update(self, features) -> Verdict:
         try:
-            verdict = self.inner.update(features)
-            if not isinstance(verdict, Verdict):
-                raise TypeError(f"returned {type(verdict).__name__}, not a Verdict")
-            strange = [f.condition for f in verdict.findings if f.condition not in CONDITIONS]
-            if strange:
-                raise ValueError(f"judged {', '.join(map(repr, strange))}; conditions are "
-                                 f"{', '.join(CONDITIONS)}")
+            verdict = check_verdict(self.inner.update(features))
         except Exception as error:  # noqa: BLE001 (a user's code: anything may come)
             text = f"{type(error).__name__}: {error}"
             self.health.failed(features.time_s, text)

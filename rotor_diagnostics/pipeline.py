@@ -27,7 +27,7 @@ from rotor_diagnostics.bode import NaturalFrequencyLearner
 from rotor_diagnostics.buffer import BufferSettings, ProbeBuffer, ProbeHealth, StreamCounters, fill_nan
 from rotor_diagnostics.classifier import (CONDITIONS, OIL_WHIP, OIL_WHIRL, RUB, UNKNOWN, Classifier,
                                           Debouncer, RuleClassifier, RuleThresholds, Verdict,
-                                          as_classifier)
+                                          as_classifier, check_verdict)
 from rotor_diagnostics.features import (FeatureSettings, SubsyncHistory, WindowFeatures,
                                         plane_features)
 from rotor_diagnostics.keyphasor import irregular_revolutions, pulse_times
@@ -333,13 +333,7 @@ class DiagnosticsPipeline:
             window_revolutions=w, monitored_station=s.monitored_station, planes=planes,
             subsync_trend=self._history.trend(), first_natural_hz=fn, first_natural_source=source,
             rub_clearance_um=s.rub_clearance_um)
-        raw = self.classifier.update(features)
-        if not isinstance(raw, Verdict):
-            raise TypeError(f"classifier {self.classifier!r} returned {type(raw).__name__}, not a Verdict")
-        strange = [f.condition for f in raw.findings if f.condition not in CONDITIONS]
-        if strange:
-            raise ValueError(f"classifier {self.classifier!r} judged {', '.join(map(repr, strange))}; "
-                             f"conditions are {', '.join(CONDITIONS)}")
+        raw = check_verdict(self.classifier.update(features), f"classifier {self.classifier!r} ")
         verdict = self._debouncer.apply(raw)
         spectrum = None
         if monitored is not None:
