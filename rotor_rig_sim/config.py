@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -86,10 +86,6 @@ class RigConfig:
             [0.0, -k2, k2 + k3, -k3],
             [0.0, 0.0, -k3, k3],
         ])
-
-    def with_changes(self, **changes: Any) -> "RigConfig":
-        """A copy with some top-level fields replaced (used by sweeps)."""
-        return replace(self, **changes)
 
 
 def segment_stiffness(youngs_modulus_pa: float, diameter_m: float, length_m: float, factor: float) -> float:

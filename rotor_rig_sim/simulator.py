@@ -153,8 +153,7 @@ class RigSimulator:
         self.tolerance = tolerance
         self.sample_dt = 1.0 / config.probes.sample_rate_hz
         self.max_step = MAX_STEP_S
-        self._initial = parameters or LiveParameters.from_config(config)
-        self.parameters = self._initial
+        self.parameters = parameters or LiveParameters.from_config(config)
         self.reset()
         self._compile_integrators()
 
