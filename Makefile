@@ -35,7 +35,7 @@ test: venv
 	$(RUN) $(VENV)/bin/python -m pytest -q --timeout=$(PYTEST_TIMEOUT) $(PYTEST_ARGS) test
 
 demo: venv
-	$(RUN) $(VENV)/bin/python -m rotor_rig_sim.demo
+	$(RUN) $(VENV)/bin/python -m rotor_rig_sim.tools.demo
 
 bench: venv
 	@set -e; for f in bench/*.py; do \
@@ -45,7 +45,7 @@ bench: venv
 	done
 
 paper: venv
-	$(RUN) $(VENV)/bin/python -m rotor_rig_sim.paper
+	$(RUN) $(VENV)/bin/python -m rotor_rig_sim.tools.paper
 
 clean:
 	rm -rf $(VENV) build install log out .pytest_cache *.egg-info

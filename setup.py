@@ -40,12 +40,12 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "rig_sim = rotor_rig_sim.node:main",
-            "diagnostics = rotor_diagnostics.node:main",
-            "record = rotor_diagnostics.record:main",
-            "replay = rotor_diagnostics.replay:main",
-            "bifurcation = rotor_rig_sim.bifurcation:main",
-            "evaluate = rotor_diagnostics.evaluate:main",
+            "rig_sim = rotor_rig_sim.ros.node:main",
+            "diagnostics = rotor_diagnostics.ros.node:main",
+            "record = rotor_diagnostics.ros.record:main",
+            "replay = rotor_diagnostics.tools.replay:main",
+            "bifurcation = rotor_rig_sim.tools.bifurcation:main",
+            "evaluate = rotor_rig_sim.tools.evaluate:main",
         ],
     },
 )

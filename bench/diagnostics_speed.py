@@ -36,11 +36,11 @@ import numpy as np  # noqa: E402
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
-from rotor_diagnostics.node import ALL_PARAMETERS, settings_from_parameters  # noqa: E402
-from rotor_diagnostics.pipeline import DiagnosticsPipeline  # noqa: E402
-from rotor_rig_sim.config import load_config  # noqa: E402
-from rotor_rig_sim.probe_layout import SAMPLE_LABEL, decode_message, encode  # noqa: E402
-from rotor_rig_sim.simulator import LiveParameters, RigSimulator  # noqa: E402
+from rotor_diagnostics.ros.node import ALL_PARAMETERS, settings_from_parameters  # noqa: E402
+from rotor_diagnostics.core.pipeline import DiagnosticsPipeline  # noqa: E402
+from rotor_rig_sim.core.config import load_config  # noqa: E402
+from rotor_diagnostics.core.stream import SAMPLE_LABEL, decode_message, encode  # noqa: E402
+from rotor_rig_sim.core.simulator import LiveParameters, RigSimulator  # noqa: E402
 
 BLOCK = 200                      # 20 ms at 10 kHz, as rig_sim publishes
 CHANNELS_TIMED = 8               # displacement channels
@@ -127,7 +127,7 @@ def latency() -> list[tuple]:
     os.environ.update({k: env[k] for k in ("ROS_DOMAIN_ID", "ROS_AUTOMATIC_DISCOVERY_RANGE",
                                            "RMW_IMPLEMENTATION")})
     exe = Path(sys.executable).parent / "diagnostics"
-    command = [str(exe)] if exe.exists() else [sys.executable, "-m", "rotor_diagnostics.node"]
+    command = [str(exe)] if exe.exists() else [sys.executable, "-m", "rotor_diagnostics.ros.node"]
     proc = subprocess.Popen(command + ["--ros-args", "--params-file", str(PARAMS_FILE)],
                             env=env, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
                             start_new_session=True)

@@ -21,9 +21,9 @@ from scipy.integrate import solve_ivp
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
-from rotor_rig_sim import linear  # noqa: E402
-from rotor_rig_sim.config import RigConfig, load_config  # noqa: E402
-from rotor_rig_sim.simulator import LiveParameters, RigSimulator  # noqa: E402
+from rotor_rig_sim.core import linear  # noqa: E402
+from rotor_rig_sim.core.config import RigConfig, load_config  # noqa: E402
+from rotor_rig_sim.core.simulator import LiveParameters, RigSimulator  # noqa: E402
 
 BLOCK = 200                      # 20 ms blocks at 10 kHz, as the node publishes
 CASES = [                        # (config, speed r/min, regime)

@@ -37,7 +37,7 @@ rigs:
     # r/min, is not scored as whirl or whip.
     lock_hz: 30.0
     lock_band: 0.04
-    # Linear stability threshold (computed from the model, rotor_rig_sim.linear): ~2370 r/min.
+    # Linear stability threshold (computed from the model, rotor_rig_sim.core.linear): ~2370 r/min.
     subsync_min_fraction: 0.02   # 20 um forward sub-synchronous journal radius (C = 1 mm)
     rub_min_fraction: 0.01
     # The operator tells the monitor the rub-bar gap: the one set at the start of a run,

@@ -1,11 +1,11 @@
 # The rig at the scale of the source paper's simulations (speeds up to 1600 rad/s).
 #
 # The paper's Table 1 is not available, so the values below were tuned with this package's
-# linear analysis (rotor_rig_sim.linear) to reproduce the trends the paper reports for
+# linear analysis (rotor_rig_sim.core.linear) to reproduce the trends the paper reports for
 # b3 = 0.1 mm, Kc = 7e6 N/m: period-1 motion at low speed, a forward ~0.47X oil whirl in a
 # middle band (from ~600 rad/s), oil whip above ~1000 rad/s locked near the first natural
 # frequency (~440-500 rad/s) while 1X keeps rising, and rub at the large whip amplitudes.
-# Run `.venv/bin/python -m rotor_rig_sim.linear config/paper_rig.yaml` for its modes.
+# Run `.venv/bin/python -m rotor_rig_sim.core.linear config/paper_rig.yaml` for its modes.
 name: paper_rig
 description: >-
   Asymmetric double-disk rotor on two short oil-film bearings, at the scale of the

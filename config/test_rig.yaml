@@ -1,7 +1,7 @@
 # The paper's laboratory rig (a Bently-type rotor kit): first natural frequency ~31 Hz,
 # first critical ~1900 r/min, oil whip at 4000 r/min near 31 Hz, a rub bar at disk 2.
 #
-# Values tuned with rotor_rig_sim.linear and constant-speed runs to reproduce:
+# Values tuned with rotor_rig_sim.core.linear and constant-speed runs to reproduce:
 #   - oil whip at 4000 r/min at ~31 Hz, larger than 1X (66.7 Hz);
 #   - oil whirl at ~0.48X, here from about 2400 to 3600 r/min. The paper saw it at
 #     1800-2000 r/min; this gravity-loaded short-bearing model cannot go unstable below

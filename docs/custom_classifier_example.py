@@ -4,7 +4,7 @@
     evaluate --classifier docs/custom_classifier_example.py:classify --only tr_whirl_2700 pr_whip_9500
 
 `classify(features, context)` receives one analysis window's `WindowFeatures` (see
-`rotor_diagnostics.features`) and a `ClassifierContext` (`context.thresholds`: the
+`rotor_diagnostics.core.features`) and a `ClassifierContext` (`context.thresholds`: the
 configured `RuleThresholds`; `context.history`: earlier windows, oldest first) and returns a
 `Verdict` with one `Finding` per condition it judges. Debouncing is done by the pipeline, so
 this function only looks at the window in front of it. It is deliberately simpler than the
@@ -14,9 +14,9 @@ orbit reaching a known clearance or from strong 2X/3X harmonics.
 
 from __future__ import annotations
 
-from rotor_diagnostics.classifier import OIL_WHIP, OIL_WHIRL, RUB, ClassifierContext, Finding, Verdict
-from rotor_diagnostics.features import WindowFeatures
-from rotor_diagnostics.levels import Level
+from rotor_diagnostics.core.classifier import OIL_WHIP, OIL_WHIRL, RUB, ClassifierContext, Finding, Verdict
+from rotor_diagnostics.core.features import WindowFeatures
+from rotor_diagnostics.core.levels import Level
 
 LINE_MIN_UM = 5.0            # a sub-synchronous line smaller than this is ignored
 LINE_MIN_SNR = 10.0          # ... or closer than this to the noise floor

@@ -155,7 +155,7 @@ def spawn_process(
 
     Examples:
         ``proc = spawn(["rig_sim", "--ros-args", "-p", "speed_rpm:=3000.0"])``
-        ``proc = spawn(["-m", "rotor_diagnostics.replay", str(bag_path)])``
+        ``proc = spawn(["-m", "rotor_diagnostics.tools.replay", str(bag_path)])``
     """
     started: list[subprocess.Popen] = []
     logs = []

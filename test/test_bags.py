@@ -13,7 +13,7 @@ import yaml
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 from rosbags.rosbag2 import CompressionFormat, CompressionMode, Reader, StoragePlugin, Writer
 
-from rotor_diagnostics.bag_errors import (
+from rotor_diagnostics.bags.errors import (
     AmbiguousTopic,
     BagDamaged,
     BagExists,
@@ -22,7 +22,7 @@ from rotor_diagnostics.bag_errors import (
     NoProbeData,
     ProbeLayoutError,
 )
-from rotor_diagnostics.bags import (
+from rotor_diagnostics.bags.bagfile import (
     TYPESTORE,
     BagReader,
     BagWriter,
@@ -34,7 +34,7 @@ from rotor_diagnostics.bags import (
     sim_ns,
     topic_spec,
 )
-from rotor_rig_sim.probe_layout import LayoutError, ProbeBlock
+from rotor_diagnostics.core.stream import LayoutError, ProbeBlock
 
 N = 200  # samples per block (10 kHz, 20 ms)
 INFINITE = QosTime(9223372036, 854775807)
@@ -410,7 +410,7 @@ def test_sqlite_with_broken_index_only_loses_nothing(tmp_path: Path, intact_db3:
     data = bytearray(db3.read_bytes())
     data[(root - 1) * 4096:root * 4096] = b"\x5a" * 4096
     db3.write_bytes(bytes(data))
-    caplog.set_level(logging.INFO, "rotor_diagnostics.bags")
+    caplog.set_level(logging.INFO, "rotor_diagnostics.bags.bagfile")
     assert len(list(read_probe_blocks(bag))) == 150
     assert "reading its rows one by one" in caplog.text
 

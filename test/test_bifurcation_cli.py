@@ -8,15 +8,15 @@ import numpy as np
 import pytest
 
 from conftest import REPO_ROOT, subprocess_env
-from rotor_rig_sim import bifurcation
-from rotor_rig_sim.sweep import SweepResult
+from rotor_rig_sim.tools import bifurcation
+from rotor_rig_sim.analysis.sweep import SweepResult
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 TINY = ["--transient-revs", "10", "--revs", "24", "--steps-per-rev", "128", "--samples-per-rev", "16"]
 
 
 def run_cli(*args, timeout=240):
-    return subprocess.run([sys.executable, "-m", "rotor_rig_sim.bifurcation", *args], capture_output=True,
+    return subprocess.run([sys.executable, "-m", "rotor_rig_sim.tools.bifurcation", *args], capture_output=True,
                           text=True, env=subprocess_env(), cwd=str(REPO_ROOT), timeout=timeout)
 
 
@@ -102,8 +102,8 @@ def test_a_broken_config_file_is_one_line_exit_2(tmp_path, capsys):
 
 def test_the_console_script_is_declared():
     setup = (REPO_ROOT / "setup.py").read_text()
-    assert "bifurcation = rotor_rig_sim.bifurcation:main" in setup
-    assert subprocess.run([sys.executable, "-m", "rotor_rig_sim.bifurcation", "--help"], capture_output=True,
+    assert "bifurcation = rotor_rig_sim.tools.bifurcation:main" in setup
+    assert subprocess.run([sys.executable, "-m", "rotor_rig_sim.tools.bifurcation", "--help"], capture_output=True,
                           env=subprocess_env(), cwd=str(REPO_ROOT), timeout=60).returncode == 0
 
 

@@ -1,4 +1,4 @@
-"""`make demo` end to end: `python -m rotor_rig_sim.demo --summary-json FILE`.
+"""`make demo` end to end: `python -m rotor_rig_sim.tools.demo --summary-json FILE`.
 
 The demo starts rig_sim and rotor_diagnostics as processes on its own random DDS domain,
 drives the paper's story through their parameter services (about 95 s of sim time at three
@@ -34,7 +34,7 @@ def test_demo_runs_the_story_and_summarises_it(tmp_path: Path) -> None:
     summary_file = tmp_path / "summary.json"
     env = {**os.environ, "PYTHONPATH": str(REPO), "PYTHONIOENCODING": "utf-8"}
     env.pop("ROS_DOMAIN_ID", None)  # the demo picks its own private domain
-    proc = subprocess.run([sys.executable, "-m", "rotor_rig_sim.demo", "--summary-json",
+    proc = subprocess.run([sys.executable, "-m", "rotor_rig_sim.tools.demo", "--summary-json",
                            str(summary_file)], capture_output=True, text=True, cwd=REPO,
                           env=env, timeout=DEMO_TIMEOUT_S)
     out = proc.stdout
@@ -97,7 +97,7 @@ def test_demo_runs_the_story_and_summarises_it(tmp_path: Path) -> None:
 def test_demo_exits_1_when_a_node_fails_to_start() -> None:
     """A node that cannot start (here rig_sim given a missing rig file): exit code 1, its
     own error shown, the other node stopped."""
-    code = ("import sys, rotor_rig_sim.demo as demo\n"
+    code = ("import sys, rotor_rig_sim.tools.demo as demo\n"
             "command = demo.rig_command\n"
             "bad = ['-p', 'config_file:=no_such_rig.yaml']\n"
             "demo.rig_command = lambda rtf: command(rtf) + bad\n"

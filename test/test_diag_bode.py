@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rotor_diagnostics.bode import NaturalFrequencyLearner
-from rotor_diagnostics.pipeline import DiagnosticsPipeline, DiagnosticsSettings
-from rotor_diagnostics.synthetic import Component, PlaneMotion, SyntheticRig
+from rotor_diagnostics.core.bode import NaturalFrequencyLearner
+from rotor_diagnostics.core.pipeline import DiagnosticsPipeline, DiagnosticsSettings
+from rotor_diagnostics.core.synthetic import Component, PlaneMotion, SyntheticRig
 
 
 def sdof(speed_rpm: np.ndarray, fn_hz: float, zeta: float) -> np.ndarray:

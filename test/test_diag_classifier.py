@@ -7,14 +7,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from rotor_diagnostics.classifier import (CONDITIONS, ClassifierContext, Debouncer, Finding,
+from rotor_diagnostics.core.classifier import (CONDITIONS, ClassifierContext, Debouncer, Finding,
                                           FunctionClassifier, RuleClassifier, RuleThresholds,
                                           Verdict, as_classifier, classify_rules, load_classifier)
-from rotor_diagnostics.levels import Level
-from rotor_diagnostics.pipeline import DiagnosticsPipeline, DiagnosticsSettings
-from rotor_diagnostics.synthetic import Component, PlaneMotion, SyntheticRig
-from rotor_diagnostics.validation import SettingsError
-from rotor_rig_sim.probe_layout import STATIONS, ProbeBlock
+from rotor_diagnostics.core.levels import Level
+from rotor_diagnostics.core.pipeline import DiagnosticsPipeline, DiagnosticsSettings
+from rotor_diagnostics.core.synthetic import Component, PlaneMotion, SyntheticRig
+from rotor_diagnostics.core.validation import SettingsError
+from rotor_diagnostics.core.stream import STATIONS, ProbeBlock
 
 ONE_X = Component(order=1, forward_um=40.0, reverse_um=10.0)
 ELLIPSE = Component(order=1, forward_um=40.0, reverse_um=15.0)   # semi-axes 55 and 25 µm
@@ -247,12 +247,12 @@ def test_rule_classifier_equals_its_function():
 
 
 def test_load_classifier_accepts_functions_and_classes_and_names_errors():
-    assert isinstance(load_classifier("rotor_diagnostics.classifier:classify_rules"), FunctionClassifier)
-    assert isinstance(load_classifier("rotor_diagnostics.classifier:RuleClassifier"), RuleClassifier)
+    assert isinstance(load_classifier("rotor_diagnostics.core.classifier:classify_rules"), FunctionClassifier)
+    assert isinstance(load_classifier("rotor_diagnostics.core.classifier:RuleClassifier"), RuleClassifier)
     with pytest.raises(ValueError, match="expected 'module:name'"):
         load_classifier("classify_rules")
     with pytest.raises(ValueError, match="has no 'nope'"):
-        load_classifier("rotor_diagnostics.classifier:nope")
+        load_classifier("rotor_diagnostics.core.classifier:nope")
     with pytest.raises(ValueError, match="cannot import"):
         load_classifier("no_such_module_here:classify")
     with pytest.raises(TypeError):

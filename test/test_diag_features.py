@@ -6,11 +6,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rotor_diagnostics.features import (FeatureSettings, SpectralLine, SubsyncHistory, flattening,
+from rotor_diagnostics.core.features import (FeatureSettings, SpectralLine, SubsyncHistory, flattening,
                                         keyphasor_dots, plane_features)
-from rotor_diagnostics.keyphasor import pulse_times
-from rotor_diagnostics.order_tracking import order_track
-from rotor_diagnostics.synthetic import Component, PlaneMotion, SyntheticRig
+from rotor_diagnostics.core.keyphasor import pulse_times
+from rotor_diagnostics.core.order_tracking import order_track
+from rotor_diagnostics.core.synthetic import Component, PlaneMotion, SyntheticRig
 
 DT = 1e-4
 

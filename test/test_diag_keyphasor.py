@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rotor_diagnostics.keyphasor import (grid_times, irregular_revolutions, pulse_times,
+from rotor_diagnostics.core.keyphasor import (grid_times, irregular_revolutions, pulse_times,
                                          shaft_angle, speed_per_revolution)
-from rotor_diagnostics.synthetic import SyntheticRig
+from rotor_diagnostics.core.synthetic import SyntheticRig
 
 DT = 1e-4
 N0, N1, T_RAMP = 3000.0, 3900.0, 3.0     # r/min, r/min, s

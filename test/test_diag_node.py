@@ -32,14 +32,14 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, String
 
-from rotor_diagnostics.classifier import RuleThresholds, Verdict
-from rotor_diagnostics.levels import Level
-from rotor_diagnostics.node import (ALL_PARAMETERS, RULE_PREFIX, SPECTRUM_BINS_LABEL,
+from rotor_diagnostics.core.classifier import RuleThresholds, Verdict
+from rotor_diagnostics.core.levels import Level
+from rotor_diagnostics.ros.node import (ALL_PARAMETERS, RULE_PREFIX, SPECTRUM_BINS_LABEL,
                                     SPECTRUM_ROWS_LABEL, ClassifierHealth, build_pipeline,
                                     decode_spectrum, settings_from_parameters, spectrum_message)
-from rotor_diagnostics.pipeline import CHECKS, DiagnosticsSettings, Spectrum
-from rotor_diagnostics.synthetic import Component, PlaneMotion, SyntheticRig
-from rotor_rig_sim.probe_layout import CHANNEL_LABEL, CHANNELS, STATIONS
+from rotor_diagnostics.core.pipeline import CHECKS, DiagnosticsSettings, Spectrum
+from rotor_diagnostics.core.synthetic import Component, PlaneMotion, SyntheticRig
+from rotor_diagnostics.core.stream import CHANNEL_LABEL, CHANNELS, STATIONS
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 PARAMS_FILE = REPO_ROOT / "config" / "diagnostics.yaml"

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rotor_diagnostics.keyphasor import pulse_times
-from rotor_diagnostics.order_tracking import order_track
-from rotor_diagnostics.spectrum import decimate_mean, full_spectrum, order_spectrum, time_spectrum
-from rotor_diagnostics.synthetic import Component, PlaneMotion, SyntheticRig
+from rotor_diagnostics.core.keyphasor import pulse_times
+from rotor_diagnostics.core.order_tracking import order_track
+from rotor_diagnostics.core.spectrum import decimate_mean, full_spectrum, order_spectrum, time_spectrum
+from rotor_diagnostics.core.synthetic import Component, PlaneMotion, SyntheticRig
 
 FS = 10_000.0
 T = np.arange(8192) / FS

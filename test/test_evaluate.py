@@ -9,15 +9,15 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rotor_diagnostics import evaluate as evaluate_cli
-from rotor_diagnostics.classifier import Verdict
-from rotor_diagnostics.fault_matrix import (CLASSES, FaultMatrix, MatrixError, ScenarioRun, TruthSettings,
+import rotor_rig_sim.tools.evaluate as evaluate_cli
+from rotor_diagnostics.core.classifier import Verdict
+from rotor_rig_sim.tools.fault_matrix import (CLASSES, FaultMatrix, MatrixError, ScenarioRun, TruthSettings,
                                             TruthTracker, WindowRecord,
                                             forward_subsync_line, load_matrix, matrix_from_dict,
                                             run_matrix, run_scenario, score)
-from rotor_rig_sim.config import load_config
-from rotor_rig_sim.linear import stability_threshold
-from rotor_rig_sim.simulator import LiveParameters, RigSimulator, validate_change
+from rotor_rig_sim.core.config import load_config
+from rotor_rig_sim.core.linear import stability_threshold
+from rotor_rig_sim.core.simulator import LiveParameters, RigSimulator, validate_change
 
 REPO = Path(__file__).resolve().parent.parent
 EXAMPLE = REPO / "docs" / "custom_classifier_example.py"
@@ -379,10 +379,10 @@ def test_cli_module_path_classifier_class_scores_like_the_default(tmp_path, caps
     default, by_class = tmp_path / "default.json", tmp_path / "class.json"
     evaluate_cli.main(["--only", "tr_heavy_rub_2200", "--jobs", "1", "--report", str(default)])
     evaluate_cli.main(["--only", "tr_heavy_rub_2200", "--jobs", "1", "--report", str(by_class),
-                       "--classifier", "rotor_diagnostics.classifier:RuleClassifier"])
+                       "--classifier", "rotor_diagnostics.core.classifier:RuleClassifier"])
     a, b = (json.loads(p.read_text()) for p in (default, by_class))
     assert a["confusion"] == b["confusion"] and a["onsets"] == b["onsets"]
-    assert b["classifier"] == "rotor_diagnostics.classifier:RuleClassifier"
+    assert b["classifier"] == "rotor_diagnostics.core.classifier:RuleClassifier"
 
 
 @pytest.mark.parametrize("argv, needle", [

@@ -46,7 +46,7 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
-from rotor_diagnostics.bags import BagReader, read_probe_blocks
+from rotor_diagnostics.bags.bagfile import BagReader, read_probe_blocks
 
 REPO = Path(__file__).resolve().parent.parent
 PARAMS_FILE = REPO / "config" / "diagnostics.yaml"
@@ -191,7 +191,7 @@ def test_replay_of_a_live_bag_gives_the_live_verdicts(
 
     # ---- the same bag, offline, through the CLI
     report = tmp_path / "replay.json"
-    out = subprocess.run([sys.executable, "-m", "rotor_diagnostics.replay", str(bag),
+    out = subprocess.run([sys.executable, "-m", "rotor_diagnostics.tools.replay", str(bag),
                           "--params-file", str(PARAMS_FILE), "--report", str(report)],
                          capture_output=True, text=True, timeout=300, cwd=REPO,
                          env={**os.environ, "PYTHONPATH": str(REPO)})

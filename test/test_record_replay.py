@@ -29,8 +29,8 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, String
 
-from rotor_diagnostics.bag_errors import BagDamaged
-from rotor_diagnostics.bags import (
+from rotor_diagnostics.bags.errors import BagDamaged
+from rotor_diagnostics.bags.bagfile import (
     TYPESTORE,
     BagReader,
     BagWriter,
@@ -39,9 +39,9 @@ from rotor_diagnostics.bags import (
     read_probe_blocks,
     sim_ns,
 )
-from rotor_diagnostics.record import StampClock
-from rotor_diagnostics.replay import Progress, ReplayResult, main as replay_main, run_offline
-from rotor_rig_sim.probe_layout import ProbeBlock, encode
+from rotor_diagnostics.ros.record import StampClock
+from rotor_diagnostics.tools.replay import Progress, ReplayResult, main as replay_main, run_offline
+from rotor_diagnostics.core.stream import ProbeBlock, encode
 from test_bags import damage_sqlite, make_block, ros2_record_bag, storage_file
 
 REPO = Path(__file__).resolve().parent.parent
@@ -124,7 +124,7 @@ def test_stamp_clock_prefers_clock_then_probes_then_wall() -> None:
 def test_record_captures_published_messages(tmp_path: Path, node: Node,
                                             spawn_process: Callable[..., subprocess.Popen]) -> None:
     bag = tmp_path / "live"
-    proc = spawn_process(["-m", "rotor_diagnostics.record", "-o", str(bag)])
+    proc = spawn_process(["-m", "rotor_diagnostics.ros.record", "-o", str(bag)])
     probes = node.create_publisher(Float64MultiArray, "rotor/probes", qos_profile_sensor_data)
     state = node.create_publisher(DiagnosticArray, "rotor/rig_state", 10)
     condition = node.create_publisher(String, "rotor/condition", 10)
@@ -169,7 +169,7 @@ def test_record_captures_published_messages(tmp_path: Path, node: Node,
 def test_record_stamps_with_clock_sqlite_and_sigterm(
         tmp_path: Path, node: Node, spawn_process: Callable[..., subprocess.Popen]) -> None:
     bag = tmp_path / "clocked"
-    proc = spawn_process(["-m", "rotor_diagnostics.record", "-o", str(bag), "-s", "sqlite3",
+    proc = spawn_process(["-m", "rotor_diagnostics.ros.record", "-o", str(bag), "-s", "sqlite3",
                           "/clock", "rotor/rig_state"])
     clock = node.create_publisher(Clock, "/clock", 10)
     state = node.create_publisher(DiagnosticArray, "rotor/rig_state", 10)
@@ -196,7 +196,7 @@ def test_record_stamps_with_clock_sqlite_and_sigterm(
 def test_record_in_a_namespace_stores_qualified_names(
         tmp_path: Path, node: Node, spawn_process: Callable[..., subprocess.Popen]) -> None:
     bag = tmp_path / "ns"
-    proc = spawn_process(["-m", "rotor_diagnostics.record", "-o", str(bag),
+    proc = spawn_process(["-m", "rotor_diagnostics.ros.record", "-o", str(bag),
                           "--ros-args", "-r", "__ns:=/rig2"])
     probes = node.create_publisher(Float64MultiArray, "/rig2/rotor/probes",
                                    qos_profile_sensor_data)
@@ -222,7 +222,7 @@ def test_killed_recorder_leaves_a_readable_prefix(
         storage: str) -> None:
     """SIGKILL (no clean stop): what was flushed reads back, then BagDamaged or the end."""
     bag = tmp_path / "killed"
-    proc = spawn_process(["-m", "rotor_diagnostics.record", "-o", str(bag), "-s", storage,
+    proc = spawn_process(["-m", "rotor_diagnostics.ros.record", "-o", str(bag), "-s", storage,
                           "rotor/probes"])
     probes = node.create_publisher(Float64MultiArray, "rotor/probes", qos_profile_sensor_data)
     wait_for(lambda: probes.get_subscription_count() > 0, 20.0, "the recorder to subscribe")
@@ -245,7 +245,7 @@ def test_killed_recorder_leaves_a_readable_prefix(
 
 def test_record_refuses_existing_output(tmp_path: Path) -> None:
     (tmp_path / "taken").mkdir()
-    out = subprocess.run([sys.executable, "-m", "rotor_diagnostics.record", "-o",
+    out = subprocess.run([sys.executable, "-m", "rotor_diagnostics.ros.record", "-o",
                           str(tmp_path / "taken")], capture_output=True, text=True, timeout=60,
                          cwd=REPO)
     assert out.returncode == 2
@@ -346,7 +346,7 @@ def test_progress_bar() -> None:
 
 
 def run_replay(*args: str) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "rotor_diagnostics.replay", *args],
+    return subprocess.run([sys.executable, "-m", "rotor_diagnostics.tools.replay", *args],
                           capture_output=True, text=True, timeout=300, cwd=REPO,
                           env={**os.environ, "PYTHONPATH": str(REPO)})
 
@@ -368,7 +368,7 @@ def test_replay_cli_damaged_bag(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
     bag = write_blocks(tmp_path / "bag", 150)
     data = storage_file(bag).read_bytes()
     storage_file(bag).write_bytes(data[: len(data) // 2])
-    monkeypatch.setattr("rotor_diagnostics.replay.make_pipeline", ScriptedPipeline)
+    monkeypatch.setattr("rotor_diagnostics.tools.replay.make_pipeline", ScriptedPipeline)
     report = tmp_path / "timeline.json"
     code = replay_main(["replay", str(bag), "--report", str(report)])
     out, err = capsys.readouterr()
@@ -383,7 +383,7 @@ def test_replay_cli_damaged_bag(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
 
 def whirl_bag(path: Path, storage: str = "mcap", seconds: float = 4.0) -> Path:
     """A synthetic 3000 r/min run with a 0.46X forward whirl at every plane."""
-    from rotor_diagnostics.synthetic import Component, PlaneMotion, SyntheticRig
+    from rotor_diagnostics.core.synthetic import Component, PlaneMotion, SyntheticRig
     motion = PlaneMotion((Component(order=1, forward_um=30.0),
                           Component(order=0.46, forward_um=40.0)))
     rig = SyntheticRig(planes={s: motion for s in ("bearing_a", "disk_b", "disk_c", "bearing_d")})
@@ -452,7 +452,7 @@ def test_replay_publish_republishes_with_timing_and_clock(
                              QoSProfile(depth=50))
     node.create_subscription(Clock, "/clock", lambda m: got.append(
         (time.monotonic(), "clock", m.clock.sec + m.clock.nanosec * 1e-9)), QoSProfile(depth=50))
-    proc = spawn_process(["-m", "rotor_diagnostics.replay", str(bag), "--publish",
+    proc = spawn_process(["-m", "rotor_diagnostics.tools.replay", str(bag), "--publish",
                           "--delay", "3.0"])
     executor = SingleThreadedExecutor(context=node.context)
     executor.add_node(node)

@@ -1,6 +1,6 @@
 """The `rig_sim` node as a user sees it: topics, parameters, services, start-up errors.
 
-The node runs as a subprocess (``python -m rotor_rig_sim.node``, as ``ros2 run`` would run
+The node runs as a subprocess (``python -m rotor_rig_sim.ros.node``, as ``ros2 run`` would run
 the console script) on this session's isolated DDS domain; an in-test rclpy node in its own
 context subscribes and calls the services. Pure parts (scenario loading and playing, block
 pacing) are tested directly. The first start of a node may compile numba kernels (~10 s),
@@ -31,14 +31,14 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 
-from rotor_rig_sim.demo import PHASES, PhaseStats, Snapshot, print_summary, \
+from rotor_rig_sim.tools.demo import PHASES, PhaseStats, Snapshot, print_summary, \
     strongest_subsynchronous
-from rotor_rig_sim.node import Pacer
-from rotor_rig_sim.probe_layout import CHANNEL_LABEL, CHANNELS, decode_message
-from rotor_rig_sim.scenario import ScenarioError, ScenarioPlayer, load_scenario, \
+from rotor_rig_sim.ros.node import Pacer
+from rotor_diagnostics.core.stream import CHANNEL_LABEL, CHANNELS, decode_message
+from rotor_rig_sim.core.scenario import ScenarioError, ScenarioPlayer, load_scenario, \
     scenario_from_dict
 
-NODE = ["-m", "rotor_rig_sim.node", "--ros-args"]
+NODE = ["-m", "rotor_rig_sim.ros.node", "--ros-args"]
 READY_TIMEOUT_S = 90.0     # first start compiles the numba kernels
 SERVICE_TIMEOUT_S = 20.0
 SAMPLE_RATE_HZ = 10_000.0

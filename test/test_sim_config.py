@@ -6,7 +6,7 @@ import math
 import pytest
 import yaml
 
-from rotor_rig_sim.config import CONFIG_DIR, ConfigError, ShortBearingWarning, config_from_dict, load_config
+from rotor_rig_sim.core.config import CONFIG_DIR, ConfigError, ShortBearingWarning, config_from_dict, load_config
 
 
 @pytest.fixture()

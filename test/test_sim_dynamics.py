@@ -7,13 +7,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from rotor_rig_sim import linear
-from rotor_rig_sim.config import load_config
-from rotor_rig_sim.forces import oil_film_force
-from rotor_rig_sim.integrator import integrate_samples, integrate_samples_stiff
-from rotor_rig_sim.model import N_STATE, build_parameters
-from rotor_rig_sim.simulator import DEFAULT_TOLERANCE, LiveParameters, RigSimulator
-from rotor_rig_sim.sweep import point_parameters, run_sweep
+from rotor_rig_sim.core import linear
+from rotor_rig_sim.core.config import load_config
+from rotor_rig_sim.core.forces import oil_film_force
+from rotor_rig_sim.core.integrator import integrate_samples, integrate_samples_stiff
+from rotor_rig_sim.core.model import N_STATE, build_parameters
+from rotor_rig_sim.core.simulator import DEFAULT_TOLERANCE, LiveParameters, RigSimulator
+from rotor_rig_sim.analysis.sweep import point_parameters, run_sweep
 
 
 @pytest.fixture(scope="module")

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from rotor_rig_sim.forces import oil_film_force, rub_force, short_bearing_force_nd_full, unbalance_force
+from rotor_rig_sim.core.forces import oil_film_force, rub_force, short_bearing_force_nd_full, unbalance_force
 
 
 def ocvirk_radial(eps: float) -> float:

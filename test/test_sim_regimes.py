@@ -10,10 +10,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from rotor_rig_sim import linear
-from rotor_rig_sim.config import load_config
-from rotor_rig_sim.simulator import LiveParameters
-from rotor_rig_sim.sweep import run_sweep
+from rotor_rig_sim.core import linear
+from rotor_rig_sim.core.config import load_config
+from rotor_rig_sim.core.simulator import LiveParameters
+from rotor_rig_sim.analysis.sweep import run_sweep
 
 RPM = math.pi / 30.0
 

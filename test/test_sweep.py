@@ -8,9 +8,9 @@ import numba
 import numpy as np
 import pytest
 
-from rotor_rig_sim.config import load_config
-from rotor_rig_sim.simulator import LiveParameters
-from rotor_rig_sim.sweep import (SweepError, SweepIncomplete, SweepResult, bands_of, classify_section,
+from rotor_rig_sim.core.config import load_config
+from rotor_rig_sim.core.simulator import LiveParameters
+from rotor_rig_sim.analysis.sweep import (SweepError, SweepIncomplete, SweepResult, bands_of, classify_section,
                                  oil_instability, run_sweep)
 
 C = 0.2e-3                  # bearing clearance used as the tolerance scale (m)

@@ -1,0 +1,347 @@
+"""Streaming buffer of probe blocks, with the health bookkeeping of every probe plane.
+
+The first stage of the diagnostics chain. It accepts `ProbeBlock`s as they arrive (live,
+from a bag, or synthetic), keeps the last `capacity_s` seconds of one gap-free stretch of
+samples, and counts everything wrong with the stream instead of raising:
+
+- malformed blocks (wrong shapes, non-finite or non-increasing time) — dropped;
+- duplicate blocks (same time span and samples as a recently accepted block) — dropped;
+- out-of-order blocks (starting at or before the last accepted sample) — dropped; a run of
+  `reset_blocks` contiguous out-of-order blocks is taken as a restart of sim time;
+- gaps (a jump in the time channel of more than 1.5 sample periods, between or inside
+  blocks) — the buffer restarts after the gap, because order tracking needs contiguous data;
+- NaN samples, out-of-range samples (|value| > `probe_range_um`), flat-lined probes (std
+  below `flatline_std_um` over `flatline_window_s`), and a missing keyphasor (no pulse for
+  more than `keyphasor_timeout_s`).
+
+One buffer holds all eight displacement channels (they share the time and keyphasor
+channels); `health(station)` reports per probe plane (the x/y pair of one station).
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from rotor_diagnostics.core.stream import DISPLACEMENT_CHANNELS, STATIONS, ProbeBlock
+
+N_DISPLACEMENT = len(DISPLACEMENT_CHANNELS)
+_TIME_ROW = 0
+_KEY_ROW = N_DISPLACEMENT + 1
+
+
+@dataclass(frozen=True)
+class BufferSettings:
+    """Limits of the buffer and of the probe checks (SI units, µm for displacement)."""
+
+    capacity_s: float = 8.0
+    probe_range_um: float = 10_000.0
+    flatline_std_um: float = 1e-3
+    flatline_window_s: float = 0.2
+    max_nan_fraction: float = 0.01
+    keyphasor_timeout_s: float = 1.0
+    fault_hold_s: float = 1.0
+    reset_blocks: int = 5
+
+
+@dataclass(frozen=True)
+class StreamCounters:
+    """Counts of stream-level anomalies since the buffer was created (shared by all planes)."""
+
+    blocks_accepted: int = 0
+    duplicate_blocks: int = 0
+    out_of_order_blocks: int = 0
+    malformed_blocks: int = 0
+    gaps: int = 0
+    gap_time_s: float = 0.0
+    time_resets: int = 0
+    rate_changes: int = 0
+
+    @property
+    def anomalies(self) -> int:
+        """Total number of anomalous events (dropped blocks, gaps, resets, rate changes)."""
+        return (self.duplicate_blocks + self.out_of_order_blocks + self.malformed_blocks
+                + self.gaps + self.time_resets + self.rate_changes)
+
+
+@dataclass(frozen=True)
+class ProbeHealth:
+    """Health of one probe plane (x and y probe of a station) and of the keyphasor.
+
+    `ok` is the API 670 "channel OK" of the two displacement probes: false while either is
+    flat-lined, out of range, or has more than `max_nan_fraction` NaN samples over the last
+    `fault_hold_s`. A missing keyphasor is listed in `reasons` but does not clear `ok` (the
+    displacement probes themselves may be fine); it makes the diagnostics STALE instead.
+    """
+
+    station: str
+    ok: bool
+    reasons: tuple[str, ...]
+    nan_samples: tuple[int, int]
+    out_of_range_samples: tuple[int, int]
+    nan_fraction: tuple[float, float]
+    flatline: tuple[bool, bool]
+    out_of_range: tuple[bool, bool]
+    keyphasor_missing: bool
+    keyphasor_age_s: float | None
+    stream: StreamCounters
+
+
+class ProbeBuffer:
+    """Last `capacity_s` seconds of contiguous probe samples, plus health counters.
+
+    `push` never raises on bad data; it returns whether the block was accepted.
+    """
+
+    def __init__(self, settings: BufferSettings | None = None) -> None:
+        self.settings = settings or BufferSettings()
+        self.sample_period_s: float | None = None
+        self._data: np.ndarray | None = None
+        self._capacity = 0
+        self._start = 0
+        self._end = 0
+        self._last_time: float | None = None
+        self._reference_time: float | None = None
+        self._last_pulse_time: float | None = None
+        self._recent: deque[tuple[float, float, int, int]] = deque(maxlen=64)
+        self._reject_streak = 0
+        self._reject_end: float | None = None
+        self._counts = dict(StreamCounters().__dict__)
+        self._nan_samples = np.zeros(N_DISPLACEMENT, dtype=np.int64)
+        self._range_samples = np.zeros(N_DISPLACEMENT, dtype=np.int64)
+
+    # ------------------------------------------------------------------ ingestion
+    def push(self, block: ProbeBlock) -> bool:
+        """Add one block; return False (and count why) if it was dropped."""
+        parsed = self._parse(block)
+        if parsed is None:
+            self._counts["malformed_blocks"] += 1
+            return False
+        t, d, k = parsed
+        if not self._check_rate(t):
+            self._counts["malformed_blocks"] += 1
+            return False
+        dt = self.sample_period_s
+        if self._last_time is not None and dt is not None and t[0] <= self._last_time + 0.5 * dt:
+            if not self._out_of_order(t, d, k, dt):
+                return False
+        self._reject_streak = 0
+        self._recent.append(_block_key(t, d, k))
+        self._counts["blocks_accepted"] += 1
+        self._nan_samples += np.isnan(d).sum(axis=1)
+        self._range_samples += (np.abs(d) > self.settings.probe_range_um).sum(axis=1)
+        pulses = np.flatnonzero(k > 0.5)
+        if pulses.size:
+            self._last_pulse_time = float(t[pulses[-1]])
+        if self._reference_time is None:
+            self._reference_time = float(t[0])
+        keep_from = self._find_gaps(t, dt)
+        self._last_time = float(t[-1])
+        if dt is not None:
+            self._append(t[keep_from:], d[:, keep_from:], k[keep_from:])
+        return True
+
+    def _parse(self, block: ProbeBlock) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        try:
+            t = np.asarray(block.time_s, dtype=np.float64)
+            d = np.asarray(block.displacement_um, dtype=np.float64)
+            k = np.asarray(block.keyphasor, dtype=np.float64)
+        except (TypeError, ValueError, AttributeError):
+            return None
+        n = t.shape[0] if t.ndim == 1 else 0
+        if n == 0 or d.shape != (N_DISPLACEMENT, n) or k.shape != (n,):
+            return None
+        if not np.all(np.isfinite(t)) or (n > 1 and np.any(np.diff(t) <= 0.0)):
+            return None
+        return t, d, k
+
+    def _check_rate(self, t: np.ndarray) -> bool:
+        """Learn the sample period; restart the buffer if the stream's rate changed."""
+        if t.shape[0] >= 2:
+            block_dt = float((t[-1] - t[0]) / (t.shape[0] - 1))
+            known = self.sample_period_s
+            if known is None or abs(block_dt - known) > 0.01 * known:
+                block_dt = float(np.median(np.diff(t)))  # robust to a gap inside the block
+        elif self.sample_period_s is None and self._last_time is not None and t[0] > self._last_time:
+            block_dt = float(t[0] - self._last_time)
+        else:
+            return True
+        if self.sample_period_s is None:
+            self._set_period(block_dt)
+        elif abs(block_dt - self.sample_period_s) > 0.01 * self.sample_period_s:
+            self._counts["rate_changes"] += 1
+            self._set_period(block_dt)
+        return True
+
+    def _set_period(self, dt: float) -> None:
+        self.sample_period_s = dt
+        self._capacity = int(np.ceil(self.settings.capacity_s / dt)) + 1
+        self._data = np.empty((N_DISPLACEMENT + 2, 2 * self._capacity))
+        self._start = self._end = 0
+
+    def _out_of_order(self, t: np.ndarray, d: np.ndarray, k: np.ndarray, dt: float) -> bool:
+        """Count a block that does not start after the last sample; True if it restarts time."""
+        if _block_key(t, d, k) in self._recent:
+            self._counts["duplicate_blocks"] += 1
+            return False
+        self._counts["out_of_order_blocks"] += 1
+        contiguous = self._reject_end is not None and abs(t[0] - self._reject_end - dt) <= 0.5 * dt
+        self._reject_streak = self._reject_streak + 1 if contiguous else 1
+        self._reject_end = float(t[-1])
+        if self._reject_streak < self.settings.reset_blocks:
+            return False
+        self._counts["time_resets"] += 1
+        self._last_time = None
+        self._reference_time = None
+        self._last_pulse_time = None
+        self._recent.clear()
+        self._start = self._end
+        return True
+
+    def _find_gaps(self, t: np.ndarray, dt: float | None) -> int:
+        """Count gaps before and inside the block; return the index the buffer restarts at."""
+        if dt is None:
+            return 0
+        limit = 1.5 * dt
+        keep_from = 0
+        if self._last_time is not None and t[0] - self._last_time > limit:
+            self._counts["gaps"] += 1
+            self._counts["gap_time_s"] += float(t[0] - self._last_time - dt)
+            self._start = self._end
+        if t.shape[0] > 1:
+            steps = np.diff(t)
+            jumps = np.flatnonzero(steps > limit)
+            if jumps.size:
+                self._counts["gaps"] += int(jumps.size)
+                self._counts["gap_time_s"] += float(np.sum(steps[jumps] - dt))
+                self._start = self._end
+                keep_from = int(jumps[-1]) + 1
+        return keep_from
+
+    def _append(self, t: np.ndarray, d: np.ndarray, k: np.ndarray) -> None:
+        n = t.shape[0]
+        cap = self._capacity
+        if n > cap:
+            t, d, k, n = t[-cap:], d[:, -cap:], k[-cap:], cap
+        data = self._data
+        if self._end + n > data.shape[1]:
+            keep = min(self._end - self._start, cap - n)
+            data[:, :keep] = data[:, self._end - keep:self._end]
+            self._start, self._end = 0, keep
+        end = self._end + n
+        data[_TIME_ROW, self._end:end] = t
+        data[1:_KEY_ROW, self._end:end] = d
+        data[_KEY_ROW, self._end:end] = k
+        self._end = end
+        self._start = max(self._start, end - cap)
+
+    # ------------------------------------------------------------------ reading
+    @property
+    def latest_time_s(self) -> float | None:
+        """Time of the last accepted sample, or None before the first block."""
+        return self._last_time
+
+    @property
+    def last_pulse_time_s(self) -> float | None:
+        """Sample time of the last keyphasor pulse seen (raw sample time, no correction)."""
+        return self._last_pulse_time
+
+    @property
+    def counters(self) -> StreamCounters:
+        return StreamCounters(**self._counts)
+
+    @property
+    def span_s(self) -> float:
+        """Duration covered by the buffered contiguous samples."""
+        if self._data is None or self._end - self._start < 2:
+            return 0.0
+        return float(self._data[_TIME_ROW, self._end - 1] - self._data[_TIME_ROW, self._start])
+
+    def window(self) -> ProbeBlock:
+        """All buffered contiguous samples, oldest first, as one block.
+
+        The arrays are views, valid until the next push.
+        """
+        if self._data is None:
+            empty = np.empty(0)
+            return ProbeBlock(empty, np.empty((N_DISPLACEMENT, 0)), empty)
+        s, e = self._start, self._end
+        return ProbeBlock(self._data[_TIME_ROW, s:e], self._data[1:_KEY_ROW, s:e],
+                          self._data[_KEY_ROW, s:e])
+
+    def keyphasor_missing(self) -> bool:
+        """No keyphasor pulse for more than `keyphasor_timeout_s` of stream time."""
+        if self._last_time is None:
+            return True
+        reference = self._last_pulse_time if self._last_pulse_time is not None else self._reference_time
+        return self._last_time - reference > self.settings.keyphasor_timeout_s
+
+    def health(self, station: str) -> ProbeHealth:
+        """Current health of one probe plane, computed from the buffered samples."""
+        s = self.settings
+        row = 2 * STATIONS.index(station)
+        win = self.window()
+        dt = self.sample_period_s or 1.0
+        hold = win.displacement_um[row:row + 2, -max(1, int(round(s.fault_hold_s / dt))):]
+        nan_mask = np.isnan(hold)
+        nan_fraction = nan_mask.mean(axis=1) if hold.shape[1] else np.zeros(2)
+        out_of_range = (np.abs(hold) > s.probe_range_um).any(axis=1) if hold.shape[1] else np.zeros(2, bool)
+        n_flat = int(round(s.flatline_window_s / dt))
+        flat = np.zeros(2, dtype=bool)
+        if win.n_samples >= n_flat >= 2:
+            recent = win.displacement_um[row:row + 2, -n_flat:]
+            with np.errstate(invalid="ignore"):
+                std = np.nanstd(recent, axis=1) if np.isnan(recent).any() else recent.std(axis=1)
+            flat = std < s.flatline_std_um
+        reasons: list[str] = []
+        for i, axis in enumerate("xy"):
+            channel = f"{station}_{axis}"
+            if flat[i]:
+                reasons.append(f"{channel} flat-lined (std < {s.flatline_std_um:g} µm over "
+                               f"{s.flatline_window_s:g} s)")
+            if out_of_range[i]:
+                reasons.append(f"{channel} out of range (|value| > {s.probe_range_um:g} µm)")
+            if nan_fraction[i] > s.max_nan_fraction:
+                reasons.append(f"{channel} {100 * nan_fraction[i]:.1f} % NaN samples "
+                               f"(limit {100 * s.max_nan_fraction:g} %)")
+        ok = not reasons
+        missing = self.keyphasor_missing()
+        age = None if self._last_pulse_time is None or self._last_time is None \
+            else self._last_time - self._last_pulse_time
+        if missing:
+            reasons.append("keyphasor missing (no pulse for more than "
+                           f"{s.keyphasor_timeout_s:g} s)")
+        return ProbeHealth(
+            station=station, ok=ok, reasons=tuple(reasons),
+            nan_samples=(int(self._nan_samples[row]), int(self._nan_samples[row + 1])),
+            out_of_range_samples=(int(self._range_samples[row]), int(self._range_samples[row + 1])),
+            nan_fraction=(float(nan_fraction[0]), float(nan_fraction[1])),
+            flatline=(bool(flat[0]), bool(flat[1])),
+            out_of_range=(bool(out_of_range[0]), bool(out_of_range[1])),
+            keyphasor_missing=missing, keyphasor_age_s=age, stream=self.counters)
+
+
+def _block_key(t: np.ndarray, d: np.ndarray, k: np.ndarray) -> tuple[float, float, int, int]:
+    """Identity of a block: its time span and a hash of its samples (a restarted sim can
+    reuse the same time stamps with new samples, which is not a duplicate)."""
+    return float(t[0]), float(t[-1]), t.shape[0], hash((d.tobytes(), k.tobytes()))
+
+
+def fill_nan(values: np.ndarray) -> np.ndarray:
+    """A copy of a 1-D signal with NaN samples replaced by linear interpolation.
+
+    All-NaN input gives zeros (the plane is reported not OK by `health` anyway).
+    """
+    bad = np.isnan(values)
+    if not bad.any():
+        return values
+    good = np.flatnonzero(~bad)
+    out = values.copy()
+    if good.size == 0:
+        out[:] = 0.0
+        return out
+    idx = np.arange(values.shape[0])
+    out[bad] = np.interp(idx[bad], good, values[good])
+    return out

@@ -1,0 +1,537 @@
+"""Explainable rules that name the fault, and the interface any replacement must offer.
+
+**Interface.** A classifier turns one window's `WindowFeatures` into a `Verdict`. Two shapes
+are accepted wherever a classifier is taken (`DiagnosticsPipeline(classifier=...)`,
+`evaluate --classifier module:name`, `load_classifier`):
+
+1. a stateless function::
+
+       def classify(features: WindowFeatures, context: ClassifierContext) -> Verdict
+
+   where `context.thresholds` are the configured `RuleThresholds` and `context.history` the
+   previous windows' features (oldest first, at most `history_windows`);
+
+2. a stateful object with ``update(features: WindowFeatures) -> Verdict`` (the `Classifier`
+   protocol), called once per window in stream order; a class is instantiated with no
+   arguments.
+
+A `Verdict` holds one `Finding` per condition it judged (`CONDITIONS`: oil_whirl, oil_whip,
+rub), each with `present`, a one-line `message` and an `evidence` dict, or an
+`unknown_reason` when it cannot judge. Debouncing is not the classifier's job: the pipeline
+passes every verdict through a `Debouncer`, so user classifiers are scored on equal terms.
+
+**Rules** (`classify_rules`, thresholds in `RuleThresholds`):
+
+- *sub-synchronous line*: the strongest forward line of the monitored plane's Hz spectrum
+  in 0.1–0.9X counts if ≥ `subsync_min_um`, ≥ `subsync_min_ratio_to_1x` × forward 1X and
+  ≥ `subsync_min_snr` × the noise floor.
+- *trend*: over the history, d ln f / d ln speed ≥ `trend_tracks_min_slope` means the line
+  tracks speed (whirl); |slope| ≤ `trend_fixed_max_slope` means it is fixed in Hz (whip).
+  Judged only with ≥ `trend_min_points` sightings spanning ≥ `trend_min_speed_span` of speed.
+- *oil whip*: the line counts, does not track speed, and either lies within
+  `whip_fn_tolerance` of the first natural frequency f_n (speed ≥ `whip_min_speed_factor`
+  × f_n and ½X beyond f_n by `whip_half_x_margin`, or fixed in Hz), or — f_n unknown — is
+  fixed in Hz with a ratio ≤ `whip_max_ratio`. Judging "½X has passed f_n" rather than a
+  fixed ratio keeps whip recognised when a tightened rub bar stiffens the rotor and moves
+  the lock up to 0.486X (the rig's whirl itself runs at 0.48–0.49X); without f_n the
+  ratio is what separates whip from a whirl near ½X that is merely approaching it.
+- *oil whirl*: the line counts, is not whip, is not fixed in Hz, is not locked at exactly
+  ½X (within `exact_order_tolerance`, or two stationary keyphasor dots: that is a rub
+  subharmonic), and its ratio lies in [`whirl_ratio_min`, `whirl_ratio_max`]. In the rig
+  model whirl runs at 0.49–0.5X, so the upper limit is ½X itself.
+- *rub* (each of `rub_stations` with valid probes and a 1X of at least `rub_min_1x_um`,
+  below which the orbit is noise): partial when at least `rub_min_indicators` of:
+  harmonics ((2X² + 3X²)^½ / 1X ≥ `rub_harmonic_ratio`), exact
+  subharmonic (½X or ⅓X within `exact_order_tolerance` and ≥ `rub_subharmonic_ratio` × 1X,
+  or ≥ 2 stationary keyphasor dots), reverse energy ≥ `rub_reverse_fraction`, orbit
+  flattening ≥ `rub_flattening`; or alone when ≥ `rub_near_clearance_fraction` of samples
+  lie near a configured clearance. Full annular when the strongest reverse line is not a
+  multiple of speed and ≥ `full_annular_reverse_ratio` × the strongest forward line.
+  A stator in permanent contact (the disk resting on it) leaves almost no spectral trace;
+  only the near-clearance indicator, which needs `rub_clearance_um`, sees it.
+
+Levels while present: oil whirl WARN, oil whip ERROR, partial rub WARN, full annular rub
+ERROR. A window where a line counts but neither whirl nor whip explains it adds a note; the
+pipeline then shows the condition check at WARN with the condition still `normal`.
+"""
+
+from __future__ import annotations
+
+import importlib
+import inspect
+import math
+from collections import deque
+from dataclasses import dataclass, field, replace
+from typing import Any, Callable, Mapping, Protocol, runtime_checkable
+
+from rotor_diagnostics.core.features import PlaneFeatures, WindowFeatures
+from rotor_diagnostics.core.levels import Level
+from rotor_diagnostics.core.validation import SettingsError, check_number
+
+OIL_WHIRL = "oil_whirl"
+OIL_WHIP = "oil_whip"
+RUB = "rub"
+CONDITIONS: tuple[str, ...] = (OIL_WHIRL, OIL_WHIP, RUB)
+NORMAL = "normal"
+UNKNOWN = "unknown"
+
+Evidence = Mapping[str, Any]
+
+
+@dataclass(frozen=True)
+class Finding:
+    """The judgement of one condition in one window.
+
+    Attributes:
+        condition: one of `CONDITIONS`.
+        present: whether the condition holds.
+        message: one line a person can read ("oil whip: 31.2 Hz locked at f_n …").
+        evidence: the numbers behind it (frequency_hz, ratio_to_1x, amplitude_um, speed_rpm,
+            window_revolutions, and the thresholds the rule applied).
+        level: the check's level while present (WARN alert, ERROR danger).
+        detail: refinement, e.g. "partial" / "full_annular" for rub.
+    """
+
+    condition: str
+    present: bool
+    message: str
+    evidence: Evidence = field(default_factory=dict)
+    level: Level = Level.WARN
+    detail: str = ""
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """A classifier's answer for one window.
+
+    Attributes:
+        findings: one Finding per judged condition.
+        unknown_reason: non-empty when no judgement is possible (no data, no keyphasor…).
+        evidence: window-level evidence (speed_rpm, window_revolutions…).
+        notes: remarks that do not change the condition (e.g. an unexplained line).
+    """
+
+    findings: tuple[Finding, ...] = ()
+    unknown_reason: str = ""
+    evidence: Evidence = field(default_factory=dict)
+    notes: tuple[str, ...] = ()
+
+    @classmethod
+    def unknown(cls, reason: str, evidence: Evidence | None = None) -> Verdict:
+        return cls(unknown_reason=reason, evidence=dict(evidence or {}))
+
+    @property
+    def present(self) -> tuple[str, ...]:
+        """Conditions present, in the fixed order of `CONDITIONS`."""
+        held = {f.condition for f in self.findings if f.present}
+        return tuple(c for c in CONDITIONS if c in held)
+
+    @property
+    def condition(self) -> str:
+        """`unknown`, `normal`, or the present conditions joined by `+`."""
+        if self.unknown_reason:
+            return UNKNOWN
+        return "+".join(self.present) or NORMAL
+
+    def finding(self, condition: str) -> Finding | None:
+        for f in self.findings:
+            if f.condition == condition:
+                return f
+        return None
+
+
+@dataclass(frozen=True)
+class RuleThresholds:
+    """Thresholds of `classify_rules` (µm are zero-to-peak radii; ratios are to forward 1X)."""
+
+    subsync_min_um: float = 3.0
+    subsync_min_ratio_to_1x: float = 0.1
+    subsync_min_snr: float = 8.0
+    whirl_ratio_min: float = 0.38
+    whirl_ratio_max: float = 0.5
+    whip_max_ratio: float = 0.48
+    whip_fn_tolerance: float = 0.12
+    whip_min_speed_factor: float = 1.8
+    whip_half_x_margin: float = 0.02
+    trend_tracks_min_slope: float = 0.75
+    trend_fixed_max_slope: float = 0.4
+    trend_min_points: int = 4
+    trend_min_speed_span: float = 0.02
+    rub_stations: tuple[str, ...] = ("disk_b", "disk_c")
+    rub_min_1x_um: float = 1.0
+    rub_harmonic_ratio: float = 0.1
+    rub_subharmonic_ratio: float = 0.1
+    exact_order_tolerance: float = 0.002
+    rub_reverse_fraction: float = 0.4
+    rub_flattening: float = 0.06
+    rub_near_clearance_fraction: float = 0.02
+    rub_min_indicators: int = 2
+    full_annular_reverse_ratio: float = 1.0
+
+    def validate(self) -> None:
+        """Raise SettingsError naming the first field outside its range."""
+        o = "RuleThresholds"
+        check_number(o, "subsync_min_um", self.subsync_min_um, 0.0, 1e4)
+        check_number(o, "subsync_min_ratio_to_1x", self.subsync_min_ratio_to_1x, 0.0, 10.0)
+        check_number(o, "subsync_min_snr", self.subsync_min_snr, 0.0, 1e6)
+        check_number(o, "whirl_ratio_min", self.whirl_ratio_min, 0.05, 0.95)
+        check_number(o, "whirl_ratio_max", self.whirl_ratio_max, self.whirl_ratio_min, 0.95)
+        check_number(o, "whip_max_ratio", self.whip_max_ratio, 0.05, 0.95)
+        check_number(o, "whip_fn_tolerance", self.whip_fn_tolerance, 0.0, 0.5, low_open=True)
+        check_number(o, "whip_min_speed_factor", self.whip_min_speed_factor, 1.0, 5.0)
+        check_number(o, "whip_half_x_margin", self.whip_half_x_margin, 0.0, 0.5)
+        check_number(o, "trend_tracks_min_slope", self.trend_tracks_min_slope, 0.0, 2.0)
+        check_number(o, "trend_fixed_max_slope", self.trend_fixed_max_slope, 0.0,
+                     self.trend_tracks_min_slope)
+        check_number(o, "trend_min_points", self.trend_min_points, 2, 10_000, integer=True)
+        check_number(o, "trend_min_speed_span", self.trend_min_speed_span, 0.0, 10.0, low_open=True)
+        if not isinstance(self.rub_stations, tuple) or not all(isinstance(s, str) for s in self.rub_stations):
+            raise SettingsError(f"{o}.rub_stations = {self.rub_stations!r} is not a tuple of station names")
+        check_number(o, "rub_min_1x_um", self.rub_min_1x_um, 0.0, 1e4)
+        check_number(o, "rub_harmonic_ratio", self.rub_harmonic_ratio, 0.0, 10.0, low_open=True)
+        check_number(o, "rub_subharmonic_ratio", self.rub_subharmonic_ratio, 0.0, 10.0, low_open=True)
+        check_number(o, "exact_order_tolerance", self.exact_order_tolerance, 0.0, 0.1, low_open=True)
+        check_number(o, "rub_reverse_fraction", self.rub_reverse_fraction, 0.0, 1.0, low_open=True)
+        check_number(o, "rub_flattening", self.rub_flattening, 0.0, 1.0, low_open=True)
+        check_number(o, "rub_near_clearance_fraction", self.rub_near_clearance_fraction, 0.0, 1.0,
+                     low_open=True)
+        check_number(o, "rub_min_indicators", self.rub_min_indicators, 1, 4, integer=True)
+        check_number(o, "full_annular_reverse_ratio", self.full_annular_reverse_ratio, 0.0, 100.0,
+                     low_open=True)
+
+    def as_evidence(self, names: tuple[str, ...]) -> dict[str, Any]:
+        """The named thresholds, for a finding's evidence."""
+        return {name: getattr(self, name) for name in names}
+
+
+@dataclass(frozen=True)
+class ClassifierContext:
+    """What a stateless classify function gets besides the window's features."""
+
+    thresholds: RuleThresholds
+    history: tuple[WindowFeatures, ...] = ()
+
+
+@runtime_checkable
+class Classifier(Protocol):
+    """A stateful classifier: `update` is called once per window, in stream order."""
+
+    def update(self, features: WindowFeatures) -> Verdict: ...
+
+
+ClassifyFunction = Callable[[WindowFeatures, ClassifierContext], Verdict]
+
+
+class FunctionClassifier:
+    """Adapts a stateless `classify(features, context)` function to the `Classifier` protocol."""
+
+    def __init__(self, function: ClassifyFunction, thresholds: RuleThresholds | None = None,
+                 history_windows: int = 20) -> None:
+        self.function = function
+        self.thresholds = thresholds or RuleThresholds()
+        self._history: deque[WindowFeatures] = deque(maxlen=history_windows)
+
+    def update(self, features: WindowFeatures) -> Verdict:
+        verdict = self.function(features, ClassifierContext(self.thresholds, tuple(self._history)))
+        self._history.append(features)
+        return verdict
+
+
+class RuleClassifier(FunctionClassifier):
+    """The package's explainable rules (`classify_rules`) as a `Classifier`."""
+
+    def __init__(self, thresholds: RuleThresholds | None = None) -> None:
+        super().__init__(classify_rules, thresholds, history_windows=1)
+
+
+def as_classifier(obj: Any, thresholds: RuleThresholds | None = None) -> Classifier:
+    """Turn a Classifier instance, a Classifier class or a classify function into a Classifier.
+
+    Raises:
+        TypeError: `obj` is none of these.
+    """
+    if inspect.isclass(obj):
+        instance = obj()
+        if not callable(getattr(instance, "update", None)):
+            raise TypeError(f"{obj.__qualname__}() has no update(features) method")
+        return instance
+    if callable(getattr(obj, "update", None)):
+        return obj
+    if callable(obj):
+        return FunctionClassifier(obj, thresholds)
+    raise TypeError(f"{obj!r} is neither a classify(features, context) function nor an object "
+                    "with update(features)")
+
+
+def load_classifier(spec: str, thresholds: RuleThresholds | None = None) -> Classifier:
+    """Load `"package.module:name"` as a Classifier (see `as_classifier`).
+
+    Raises:
+        ValueError: the spec is malformed, or the module or name cannot be found.
+        TypeError: the name is not a classifier.
+    """
+    module_name, sep, attr = spec.partition(":")
+    if not sep or not module_name or not attr:
+        raise ValueError(f"classifier {spec!r}: expected 'module:name', e.g. 'my_rules:classify'")
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as err:
+        raise ValueError(f"classifier {spec!r}: cannot import {module_name!r}: {err}") from err
+    if not hasattr(module, attr):
+        raise ValueError(f"classifier {spec!r}: module {module_name!r} has no {attr!r}")
+    return as_classifier(getattr(module, attr), thresholds)
+
+
+# ---------------------------------------------------------------------------- debounce
+def check_verdict(verdict: Any, source: str = "") -> Verdict:
+    """`verdict` if it is a Verdict judging only `CONDITIONS`; else TypeError / ValueError.
+
+    `source` starts the message (e.g. "classifier my_rules "), so the error names who erred.
+    """
+    if not isinstance(verdict, Verdict):
+        raise TypeError(f"{source}returned {type(verdict).__name__}, not a Verdict")
+    strange = [f.condition for f in verdict.findings if f.condition not in CONDITIONS]
+    if strange:
+        raise ValueError(f"{source}judged {', '.join(map(repr, strange))}; conditions are "
+                         f"{', '.join(CONDITIONS)}")
+    return verdict
+
+
+class Debouncer:
+    """Per-condition debounce: a condition appears or clears only after `windows` consecutive
+    windows agree. Unknown verdicts pass through at once and restart the debounce (all absent).
+    """
+
+    def __init__(self, windows: int = 3) -> None:
+        self.windows = windows
+        self._state = {c: False for c in CONDITIONS}
+        self._pending = {c: 0 for c in CONDITIONS}
+
+    def reset(self) -> None:
+        for c in CONDITIONS:
+            self._state[c] = False
+            self._pending[c] = 0
+
+    def apply(self, raw: Verdict) -> Verdict:
+        """The debounced verdict for a raw one."""
+        if raw.unknown_reason:
+            self.reset()
+            return raw
+        out = []
+        for cond in CONDITIONS:
+            f = raw.finding(cond) or Finding(cond, False, f"{cond}: not judged by the classifier")
+            if f.present == self._state[cond]:
+                self._pending[cond] = 0
+            else:
+                self._pending[cond] += 1
+                if self._pending[cond] >= self.windows:
+                    self._state[cond] = f.present
+                    self._pending[cond] = 0
+            evidence = dict(f.evidence)
+            evidence["debounce_windows"] = self.windows
+            evidence["debounce_pending"] = self._pending[cond]
+            if f.present != self._state[cond]:
+                held = "still present" if self._state[cond] else "not yet confirmed"
+                f = replace(f, present=self._state[cond],
+                            message=f"{held} ({self._pending[cond]} of {self.windows} windows): "
+                                    f"{f.message}")
+            out.append(replace(f, evidence=evidence))
+        return replace(raw, findings=tuple(out))
+
+
+# ---------------------------------------------------------------------------- rules
+def classify_rules(features: WindowFeatures, context: ClassifierContext) -> Verdict:
+    """The package's rules (see the module docstring); stateless, history via features."""
+    th = context.thresholds
+    base = {"speed_rpm": features.speed_rpm, "window_revolutions": features.window_revolutions}
+    plane = features.monitored
+    if plane is None:
+        return Verdict.unknown(f"monitored plane {features.monitored_station}: probes not OK", base)
+    whirl, whip, note = _whirl_whip(features, plane, th)
+    rub = _rub(features, th)
+    return Verdict(findings=(whirl, whip, rub), evidence=base, notes=(note,) if note else ())
+
+
+_SUBSYNC_THRESHOLDS = ("subsync_min_um", "subsync_min_ratio_to_1x", "subsync_min_snr",
+                       "whirl_ratio_min", "whirl_ratio_max", "whip_max_ratio", "whip_fn_tolerance",
+                       "whip_min_speed_factor", "whip_half_x_margin", "trend_tracks_min_slope", "trend_fixed_max_slope",
+                       "trend_min_points", "trend_min_speed_span")
+
+
+def _whirl_whip(features: WindowFeatures, plane: PlaneFeatures,
+                th: RuleThresholds) -> tuple[Finding, Finding, str]:
+    nan = float("nan")
+    f1x = features.running_speed_hz
+    one_um = plane.harmonic(1).forward_um
+    line = plane.subsync_hz
+    needed_um = max(th.subsync_min_um, th.subsync_min_ratio_to_1x * one_um,
+                    th.subsync_min_snr * plane.noise_floor_um)
+    fn = features.first_natural_hz
+    trend = features.subsync_trend
+    judged = (trend.points >= th.trend_min_points and trend.speed_span >= th.trend_min_speed_span
+              and math.isfinite(trend.slope))
+    tracks = judged and trend.slope >= th.trend_tracks_min_slope
+    fixed = judged and abs(trend.slope) <= th.trend_fixed_max_slope
+    trend_word = "tracks speed" if tracks else "fixed in Hz" if fixed else "undetermined"
+    evidence: dict[str, Any] = {
+        "station": plane.station,
+        "frequency_hz": line.frequency_hz if line else nan,
+        "ratio_to_1x": line.ratio_to_1x if line else nan,
+        "amplitude_um": line.amplitude_um if line else nan,
+        "amplitude_threshold_um": needed_um,
+        "one_x_um": one_um,
+        "speed_rpm": features.speed_rpm,
+        "window_revolutions": features.window_revolutions,
+        "first_natural_hz": fn if fn is not None else nan,
+        "first_natural_source": features.first_natural_source,
+        "trend": trend_word,
+        "trend_slope": trend.slope,
+        "trend_points": trend.points,
+        "trend_speed_span": trend.speed_span,
+        **th.as_evidence(_SUBSYNC_THRESHOLDS),
+    }
+    for station, other in features.planes.items():
+        if station.startswith("bearing"):
+            # shaft centreline at the bearing: whirl prefers a journal near the centre
+            evidence[f"{station}_dc_radius_um"] = math.hypot(other.dc_x_um, other.dc_y_um)
+    if line is None or line.amplitude_um < needed_um:
+        what = "no forward sub-synchronous line" if line is None else \
+            f"strongest forward sub-synchronous line {line.amplitude_um:.3g} µm"
+        msg = f"{what} (needs ≥ {needed_um:.3g} µm)"
+        return (Finding(OIL_WHIRL, False, msg, evidence), Finding(OIL_WHIP, False, msg, evidence, Level.ERROR), "")
+    ratio = line.ratio_to_1x
+    near_fn = fn is not None and abs(line.frequency_hz - fn) <= th.whip_fn_tolerance * fn
+    fast = fn is not None and f1x >= th.whip_min_speed_factor * fn
+    below_half = ratio <= th.whip_max_ratio
+    half_past_fn = fn is not None and 0.5 * f1x >= (1.0 + th.whip_half_x_margin) * fn
+    locked_half = abs(ratio - 0.5) <= th.exact_order_tolerance or plane.orbit.keyphasor_dots == 2
+    evidence["near_first_natural"] = near_fn
+    evidence["half_x_past_first_natural"] = half_past_fn
+    evidence["locked_half_x"] = locked_half
+    if tracks:
+        whip = False
+    elif fn is not None:
+        # Whip: the line sits at f_n although ½X has run past it (it no longer follows ½X).
+        whip = near_fn and ((fast and half_past_fn) or fixed)
+    else:
+        whip = fixed and below_half
+    whirl = (not whip) and (not fixed) and (not locked_half) and \
+        th.whirl_ratio_min <= ratio <= th.whirl_ratio_max
+    desc = (f"forward line {line.frequency_hz:.2f} Hz = {ratio:.3f}X, {line.amplitude_um:.3g} µm "
+            f"(1X {one_um:.3g} µm) at {features.speed_rpm:.0f} r/min, trend {trend_word}")
+    fn_txt = f"f_n {fn:.2f} Hz ({features.first_natural_source})" if fn is not None else "f_n unknown"
+    if whip:
+        why = f"locked near {fn_txt}" if near_fn else "fixed in Hz while speed changed"
+        whip_f = Finding(OIL_WHIP, True, f"oil whip: {desc}, {why}", evidence, Level.ERROR)
+    else:
+        whip_f = Finding(OIL_WHIP, False, f"no whip: {desc}, {fn_txt}", evidence, Level.ERROR)
+    if whirl:
+        whirl_f = Finding(OIL_WHIRL, True, f"oil whirl: {desc}", evidence, Level.WARN)
+    else:
+        whirl_f = Finding(OIL_WHIRL, False, f"no whirl: {desc}", evidence, Level.WARN)
+    note = "" if whip or whirl else f"unexplained forward sub-synchronous line: {desc}"
+    return whirl_f, whip_f, note
+
+
+_RUB_THRESHOLDS = ("rub_min_1x_um", "rub_harmonic_ratio", "rub_subharmonic_ratio",
+                   "exact_order_tolerance", "rub_reverse_fraction", "rub_flattening",
+                   "rub_near_clearance_fraction", "rub_min_indicators", "full_annular_reverse_ratio")
+
+
+@dataclass
+class _RubCase:
+    station: str
+    indicators: list[str]
+    full_annular: bool
+    frequency_hz: float
+    ratio_to_1x: float
+    amplitude_um: float
+    values: dict[str, Any]
+
+    @property
+    def present(self) -> bool:
+        return self.full_annular or bool(self.values.get("sufficient"))
+
+
+def _rub_case(plane: PlaneFeatures, features: WindowFeatures, th: RuleThresholds) -> _RubCase:
+    f1x = features.running_speed_hz
+    one = plane.harmonic(1).total_um
+    floor = max(th.subsync_min_um, th.subsync_min_snr * plane.noise_floor_um)
+    indicators: list[str] = []
+    moving = one >= th.rub_min_1x_um
+    harm = [plane.harmonic(m).total_um for m in (2, 3)]
+    harmonic_ratio = math.hypot(*harm) / one if moving else 0.0
+    if harmonic_ratio >= th.rub_harmonic_ratio:
+        indicators.append("harmonics")
+    best_sub = None
+    for m in (0.5, 1.0 / 3.0):
+        fl = plane.fractional_line(m)
+        exact = abs(fl.peak_order - m) <= th.exact_order_tolerance
+        big = fl.peak_um >= max(th.rub_subharmonic_ratio * one, floor)
+        if exact and big and (best_sub is None or fl.peak_um > best_sub.peak_um):
+            best_sub = fl
+    dots = plane.orbit.keyphasor_dots
+    if moving and (best_sub is not None or dots >= 2):
+        indicators.append("subharmonic")
+    if moving and plane.reverse_energy_fraction >= th.rub_reverse_fraction:
+        indicators.append("reverse")
+    if moving and plane.orbit.flattening >= th.rub_flattening:
+        indicators.append("flattening")
+    near = plane.orbit.near_clearance_fraction
+    near_hit = near is not None and near >= th.rub_near_clearance_fraction
+    if near_hit:
+        indicators.append("near_clearance")
+    rev, fwd = plane.reverse_peak_hz, plane.forward_peak_hz
+    full = False
+    if rev is not None and rev.amplitude_um >= floor:
+        order = abs(rev.ratio_to_1x)
+        synchronous = abs(order - round(order)) <= 0.05 and round(order) >= 1
+        full = (not synchronous) and rev.amplitude_um >= th.full_annular_reverse_ratio * \
+            (fwd.amplitude_um if fwd is not None else 0.0)
+    if full and rev is not None:
+        freq, amp = rev.frequency_hz, rev.amplitude_um
+    elif best_sub is not None:
+        freq, amp = best_sub.peak_order * f1x, best_sub.peak_um
+    else:
+        m = 2 if harm[0] >= harm[1] else 3
+        freq, amp = m * f1x, harm[m - 2]
+    values = {
+        "harmonic_ratio": harmonic_ratio, "subharmonic_order": best_sub.order if best_sub else float("nan"),
+        "keyphasor_dots": dots, "reverse_energy_fraction": plane.reverse_energy_fraction,
+        "flattening": plane.orbit.flattening,
+        "near_clearance_fraction": near if near is not None else float("nan"),
+        "half_x_um": plane.fractional_line(0.5).forward_um,
+        "three_halves_x_um": plane.fractional_line(1.5).forward_um,
+        "five_halves_x_um": plane.fractional_line(2.5).forward_um,
+        "third_x_um": plane.fractional_line(1.0 / 3.0).forward_um,
+        "reverse_forward_1x": plane.reverse_forward_1x,
+        "reverse_forward_2x": plane.reverse_forward_2x,
+        "sufficient": len([i for i in indicators if i != "near_clearance"]) >= th.rub_min_indicators
+        or near_hit,
+    }
+    return _RubCase(plane.station, indicators, full, freq, freq / f1x if f1x > 0 else float("nan"),
+                    amp, values)
+
+
+def _rub(features: WindowFeatures, th: RuleThresholds) -> Finding:
+    cases = [_rub_case(features.planes[s], features, th) for s in th.rub_stations if s in features.planes]
+    base = {"speed_rpm": features.speed_rpm, "window_revolutions": features.window_revolutions,
+            **th.as_evidence(_RUB_THRESHOLDS)}
+    if not cases:
+        return Finding(RUB, False, "rub not judged: no rub station with valid probes",
+                       {**base, "frequency_hz": float("nan"), "ratio_to_1x": float("nan"),
+                        "amplitude_um": float("nan")})
+    best = max(cases, key=lambda c: (c.present, c.full_annular, len(c.indicators), c.amplitude_um))
+    per_station = "; ".join(f"{c.station}: {','.join(c.indicators) or 'none'}" for c in cases)
+    evidence = {**base, "station": best.station, "frequency_hz": best.frequency_hz,
+                "ratio_to_1x": best.ratio_to_1x, "amplitude_um": best.amplitude_um,
+                "indicators": ",".join(best.indicators) or "none", "stations": per_station,
+                **{k: v for k, v in best.values.items() if k != "sufficient"}}
+    if best.full_annular:
+        return Finding(RUB, True, f"full annular rub at {best.station}: reverse whirl "
+                       f"{best.frequency_hz:.2f} Hz, {best.amplitude_um:.3g} µm dominates, not tied "
+                       "to speed", evidence, Level.ERROR, "full_annular")
+    if best.present:
+        return Finding(RUB, True, f"partial rub at {best.station}: {', '.join(best.indicators)}",
+                       evidence, Level.WARN, "partial")
+    return Finding(RUB, False, f"no rub ({per_station}; needs {th.rub_min_indicators})", evidence)

@@ -1,0 +1,415 @@
+"""Features of one analysis window: what a diagnostics engineer reads off the plots.
+
+Per probe plane (`PlaneFeatures`): overall peak-to-peak and DC position, 1X/2X/3X amplitude
+and phase, the strongest forward sub-synchronous line (Hz and order spectra), the exact
+fractional orders (⅓X, ½X, ⅔X, 3/2X, 5/2X), reverse/forward ratios, orbit shape and the
+keyphasor-dot count. Per window (`WindowFeatures`): speed, the planes, the trend of the
+sub-synchronous line over the recent history, and the first natural frequency in use.
+
+Conventions (all amplitudes in µm, see `spectrum` for the radius convention):
+
+- `forward_um`, `reverse_um`: radius of the forward / reverse circle of that order.
+  `forward_phase_deg`: angle of the forward circle's vector at the keyphasor pulse, measured
+  from +x towards +y (the rotation direction), i.e. z_fwd = F·exp(j(m·θ + φ_fwd)).
+- `x_um`, `y_um`: zero-to-peak amplitude of that order in each probe, and `x_lag_deg`,
+  `y_lag_deg` the **phase lag** (Bently convention): x = A·cos(m·θ − lag), so the lag is
+  the shaft rotation from the keyphasor pulse to the next positive peak of that order,
+  in [0, 360). For a forward circle the y lag is 90° more than the x lag. Through a
+  resonance in a run-up the lag grows by about 180°.
+- Peak-to-peak values are named `*_pk_pk_um`.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+from typing import Mapping
+
+import numpy as np
+
+from rotor_diagnostics.core.order_tracking import OrderTracked
+from rotor_diagnostics.core.spectrum import FullSpectrum, order_spectrum, time_spectrum
+
+FRACTIONAL_ORDERS: tuple[float, ...] = (1.0 / 3.0, 0.5, 2.0 / 3.0, 1.5, 2.5)
+HARMONIC_ORDERS: tuple[int, ...] = (1, 2, 3)
+
+
+@dataclass(frozen=True)
+class FeatureSettings:
+    """How features are measured (not how they are judged: that is the classifier's).
+
+    Attributes:
+        subsync_band: (low, high) orders searched for the sub-synchronous line.
+        guard_bins: bins kept clear of DC and of 1X when searching lines (Hann main lobe).
+        rub_clearance_um: radial clearance at the rub stations if known, else None.
+        near_clearance_margin: a sample is "near the clearance" at radius ≥ (1 − margin)·δ.
+        dot_tolerance: keyphasor dots coincide within this fraction of the orbit pk-pk.
+        max_dot_positions: largest number of distinct stationary dots looked for.
+        max_spectrum_points: the Hz spectrum is decimated to at most this many points.
+    """
+
+    subsync_band: tuple[float, float] = (0.1, 0.9)
+    guard_bins: int = 3
+    rub_clearance_um: float | None = None
+    near_clearance_margin: float = 0.05
+    dot_tolerance: float = 0.1
+    max_dot_positions: int = 4
+    max_spectrum_points: int = 4096
+
+
+@dataclass(frozen=True)
+class Harmonic:
+    """One integer order (1X, 2X, 3X) of a plane; see the module docstring for conventions."""
+
+    order: int
+    forward_um: float
+    forward_phase_deg: float
+    reverse_um: float
+    reverse_phase_deg: float
+    x_um: float
+    x_lag_deg: float
+    y_um: float
+    y_lag_deg: float
+
+    @property
+    def total_um(self) -> float:
+        """sqrt(forward² + reverse²): the order's size whatever its orbit shape."""
+        return float(np.hypot(self.forward_um, self.reverse_um))
+
+
+@dataclass(frozen=True)
+class SpectralLine:
+    """A line located in a spectrum: frequency (Hz), ratio to running speed, radius (µm)."""
+
+    frequency_hz: float
+    ratio_to_1x: float
+    amplitude_um: float
+
+
+@dataclass(frozen=True)
+class FractionalLine:
+    """A fractional order (½X, ⅓X …): on-bin radii and the local peak next to it.
+
+    `peak_order` is the refined location of the highest bin within ±1 bin of `order`
+    (forward side); an exact subharmonic has `peak_order` ≈ `order`.
+    """
+
+    order: float
+    forward_um: float
+    reverse_um: float
+    peak_order: float
+    peak_um: float
+
+
+@dataclass(frozen=True)
+class OrbitShape:
+    """Shape of the orbit over the window.
+
+    Attributes:
+        flattening: 1 − min over 8 directions of pk-pk / (2√2·rms) of the orbit projected on
+            that direction (mean removed). 0 for any sum of one order (circle, ellipse),
+            about 0.29 for a square-topped projection, negative when several incommensurate
+            lines add (their peaks exceed the sinusoid's crest).
+        flattening_direction_deg: direction (from +x towards +y) of the flattest projection.
+        near_clearance_fraction: fraction of samples with radius ≥ (1 − margin)·clearance,
+            measured from the bearing centre line (DC included); None if clearance unknown.
+        keyphasor_dots: number of distinct stationary keyphasor-dot positions (the orbit's
+            position at each pulse): 1 for 1X-locked motion, 2 for ½X, 3 for ⅓X; 0 when the
+            dots wander (an asynchronous component such as whirl, or noise-dominated).
+    """
+
+    flattening: float
+    flattening_direction_deg: float
+    near_clearance_fraction: float | None
+    keyphasor_dots: int
+
+
+@dataclass(frozen=True)
+class PlaneFeatures:
+    """Features of one probe plane over one window (µm, Hz, orders)."""
+
+    station: str
+    pk_pk_x_um: float
+    pk_pk_y_um: float
+    dc_x_um: float
+    dc_y_um: float
+    harmonics: tuple[Harmonic, ...]
+    fractional: tuple[FractionalLine, ...]
+    subsync_hz: SpectralLine | None
+    subsync_order: SpectralLine | None
+    forward_peak_hz: SpectralLine | None
+    reverse_peak_hz: SpectralLine | None
+    reverse_forward_1x: float
+    reverse_forward_2x: float
+    reverse_energy_fraction: float
+    orbit: OrbitShape
+    noise_floor_um: float
+    spectrum_hz: FullSpectrum = field(repr=False)
+    spectrum_order: FullSpectrum = field(repr=False)
+
+    @property
+    def overall_pk_pk_um(self) -> float:
+        """Overall peak-to-peak displacement: the larger of the x and y pk-pk."""
+        return max(self.pk_pk_x_um, self.pk_pk_y_um)
+
+    def harmonic(self, order: int) -> Harmonic:
+        for h in self.harmonics:
+            if h.order == order:
+                return h
+        raise KeyError(f"order {order} is not among the computed harmonics {HARMONIC_ORDERS}")
+
+    def fractional_line(self, order: float) -> FractionalLine:
+        for line in self.fractional:
+            if abs(line.order - order) < 1e-9:
+                return line
+        raise KeyError(f"order {order:g} is not among the computed fractional orders")
+
+
+@dataclass(frozen=True)
+class SubsyncTrend:
+    """How the sub-synchronous line moved with speed over the recent history.
+
+    `slope` is the least-squares d ln(f_sub) / d ln(speed): 1 when the line keeps a constant
+    ratio to speed (whirl, locked in orders), 0 when it keeps its frequency in Hz (whip,
+    locked at the natural frequency). It is NaN with fewer than 2 points or no speed change.
+    """
+
+    points: int
+    slope: float
+    speed_span: float
+    speed_min_rpm: float
+    speed_max_rpm: float
+    frequency_min_hz: float
+    frequency_max_hz: float
+    ratio_min: float
+    ratio_max: float
+
+    @staticmethod
+    def empty() -> SubsyncTrend:
+        nan = float("nan")
+        return SubsyncTrend(0, nan, 0.0, nan, nan, nan, nan, nan, nan)
+
+
+@dataclass(frozen=True)
+class WindowFeatures:
+    """Everything a classifier sees about one analysis window.
+
+    Attributes:
+        time_s: end of the window (last keyphasor pulse), stream time.
+        start_time_s: start of the window (first of its W+1 pulses).
+        speed_rpm: mean speed over the window.
+        speed_min_rpm, speed_max_rpm: slowest / fastest single revolution in the window.
+        window_revolutions: W.
+        monitored_station: the plane used for whirl/whip and the published spectrum.
+        planes: features of every analysed plane whose probes are OK, by station.
+        subsync_trend: trend of the monitored plane's sub-synchronous line.
+        first_natural_hz: first natural frequency in use, or None if unknown.
+        first_natural_source: `"setting"`, `"run-up"` (learnt from a Bode plot) or `"none"`.
+        rub_clearance_um: radial rub clearance if configured, else None.
+    """
+
+    time_s: float
+    start_time_s: float
+    speed_rpm: float
+    speed_min_rpm: float
+    speed_max_rpm: float
+    window_revolutions: int
+    monitored_station: str
+    planes: Mapping[str, PlaneFeatures]
+    subsync_trend: SubsyncTrend
+    first_natural_hz: float | None
+    first_natural_source: str
+    rub_clearance_um: float | None = None
+
+    @property
+    def running_speed_hz(self) -> float:
+        return self.speed_rpm / 60.0
+
+    @property
+    def monitored(self) -> PlaneFeatures | None:
+        """Features of the monitored plane, or None if its probes are not OK."""
+        return self.planes.get(self.monitored_station)
+
+
+def _deg(angle_rad: float) -> float:
+    return float(np.degrees(angle_rad))
+
+
+def _lag_deg(coefficient: complex) -> float:
+    return float(np.degrees(-np.angle(coefficient)) % 360.0)
+
+
+def harmonic_from_spectrum(spec: FullSpectrum, order: int) -> Harmonic:
+    """1X/2X/… from the exact bins of an order spectrum (see module docstring)."""
+    cp = spec.coefficient(float(order))
+    cm = spec.coefficient(-float(order))
+    x = 0.5 * (cp + np.conj(cm))
+    y = (cp - np.conj(cm)) / 2j
+    return Harmonic(order=order, forward_um=abs(cp), forward_phase_deg=_deg(np.angle(cp)),
+                    reverse_um=abs(cm), reverse_phase_deg=_deg(np.angle(cm)),
+                    x_um=2.0 * abs(x), x_lag_deg=_lag_deg(x), y_um=2.0 * abs(y), y_lag_deg=_lag_deg(y))
+
+
+def flattening(x_um: np.ndarray, y_um: np.ndarray, directions: int = 8) -> tuple[float, float]:
+    """(flattening, direction in degrees) of an orbit; see `OrbitShape.flattening`.
+
+    Directions in which the orbit has (almost) no extent, e.g. across a line orbit, are skipped.
+    """
+    angles = np.pi * np.arange(directions) / directions
+    pair = np.vstack([x_um - x_um.mean(), y_um - y_um.mean()])
+    proj = np.vstack([np.cos(angles), np.sin(angles)]).T @ pair
+    rms = proj.std(axis=1)
+    usable = rms > 1e-6 * rms.max() if rms.max() > 0.0 else np.zeros_like(rms, dtype=bool)
+    if not usable.any():
+        return 0.0, 0.0
+    crest = np.full(directions, np.inf)
+    crest[usable] = np.ptp(proj[usable], axis=1) / (2.0 * np.sqrt(2.0) * rms[usable])
+    i = int(np.argmin(crest))
+    return float(1.0 - crest[i]), float(np.degrees(angles[i]))
+
+
+def keyphasor_dots(x_dots_um: np.ndarray, y_dots_um: np.ndarray, scale_um: float,
+                   tolerance: float, max_positions: int) -> int:
+    """Smallest period p ≤ `max_positions` such that the dots of revolutions k, k+p, k+2p …
+    all lie within `tolerance`·`scale_um` of their mean, else 0.
+
+    p distinct positions repeating every p revolutions is the signature of an exact 1/p
+    subharmonic. Comparing every dot with its group's mean (not only with its neighbour)
+    rejects a line just off ½X, e.g. a whirl at 0.497X, whose dots drift slowly but surely.
+    """
+    if scale_um <= 0.0:
+        return 0
+    dots = x_dots_um + 1j * y_dots_um
+    limit = tolerance * scale_um
+    for p in range(1, max_positions + 1):
+        n = (dots.shape[0] // p) * p
+        if n < 3 * p:
+            break
+        groups = dots[:n].reshape(-1, p)
+        if np.max(np.abs(groups - groups.mean(axis=0))) <= limit:
+            return p
+    return 0
+
+
+def _line(spec: FullSpectrum, low: float, high: float, f1x_hz: float, to_hz: float) -> SpectralLine | None:
+    if high <= low:
+        return None
+    found = spec.line(low, high)
+    if found is None:
+        return None
+    frequency_hz = found.frequency * to_hz
+    return SpectralLine(frequency_hz=frequency_hz, ratio_to_1x=frequency_hz / f1x_hz,
+                        amplitude_um=found.amplitude_um)
+
+
+def plane_features(station: str, x_time_um: np.ndarray, y_time_um: np.ndarray,
+                   sample_period_s: float, tracked_x_um: np.ndarray, tracked_y_um: np.ndarray,
+                   tracked: OrderTracked, settings: FeatureSettings) -> PlaneFeatures:
+    """Features of one plane from its time record and its order-tracked record.
+
+    Args:
+        station: station name.
+        x_time_um, y_time_um: NaN-free time samples spanning the order-tracked window.
+        sample_period_s: their sample period.
+        tracked_x_um, tracked_y_um: the same signals on the shaft-angle grid.
+        tracked: the order-tracking window (speed, S, W).
+        settings: measurement settings.
+    """
+    s_per_rev, revs = tracked.samples_per_rev, tracked.revolutions
+    f1x = tracked.mean_speed_rpm / 60.0
+    spec_o = order_spectrum(tracked_x_um, tracked_y_um, s_per_rev)
+    spec_t = time_spectrum(x_time_um, y_time_um, sample_period_s, settings.max_spectrum_points)
+    harmonics = tuple(harmonic_from_spectrum(spec_o, m) for m in HARMONIC_ORDERS)
+    fractional = []
+    for m in FRACTIONAL_ORDERS:
+        near = spec_o.line_near(m, search_bins=1)
+        fractional.append(FractionalLine(order=m, forward_um=abs(spec_o.coefficient(m)),
+                                         reverse_um=abs(spec_o.coefficient(-m)),
+                                         peak_order=near.frequency, peak_um=near.amplitude_um))
+    g = settings.guard_bins
+    lo, hi = settings.subsync_band
+    res_t, res_o = spec_t.resolution, spec_o.resolution
+    subsync_hz = _line(spec_t, max(lo * f1x, g * res_t), min(hi * f1x, f1x - g * res_t), f1x, 1.0)
+    subsync_order = _line(spec_o, max(lo, g * res_o), min(hi, 1.0 - g * res_o), f1x, f1x)
+    top = float(spec_t.frequency[-1])
+    forward_peak = _line(spec_t, g * res_t, top, f1x, 1.0)
+    reverse_peak = _line(spec_t, -top, -g * res_t, f1x, 1.0)
+    one, two = harmonics[0], harmonics[1]
+    away = np.abs(spec_o.frequency) >= g * res_o
+    total = spec_o.energy(away)
+    reverse_fraction = spec_o.energy(away & (spec_o.frequency < 0.0)) / total if total > 0.0 else 0.0
+    flat, flat_dir = flattening(tracked_x_um, tracked_y_um)
+    near = None
+    if settings.rub_clearance_um is not None:
+        radius = np.hypot(x_time_um, y_time_um)
+        near = float(np.mean(radius >= (1.0 - settings.near_clearance_margin) * settings.rub_clearance_um))
+    pk_x, pk_y = float(np.ptp(x_time_um)), float(np.ptp(y_time_um))
+    dots = keyphasor_dots(tracked_x_um[::s_per_rev], tracked_y_um[::s_per_rev], max(pk_x, pk_y),
+                          settings.dot_tolerance, settings.max_dot_positions)
+    return PlaneFeatures(
+        station=station, pk_pk_x_um=pk_x, pk_pk_y_um=pk_y,
+        dc_x_um=float(np.mean(x_time_um)), dc_y_um=float(np.mean(y_time_um)),
+        harmonics=harmonics, fractional=tuple(fractional),
+        subsync_hz=subsync_hz, subsync_order=subsync_order,
+        forward_peak_hz=forward_peak, reverse_peak_hz=reverse_peak,
+        reverse_forward_1x=_ratio(one.reverse_um, one.forward_um),
+        reverse_forward_2x=_ratio(two.reverse_um, two.forward_um),
+        reverse_energy_fraction=float(reverse_fraction),
+        orbit=OrbitShape(flattening=flat, flattening_direction_deg=flat_dir,
+                         near_clearance_fraction=near, keyphasor_dots=dots),
+        noise_floor_um=spec_t.noise_floor_um(), spectrum_hz=spec_t, spectrum_order=spec_o)
+
+
+def _ratio(num: float, den: float) -> float:
+    return float(num / den) if den > 0.0 else float("inf") if num > 0.0 else 0.0
+
+
+@dataclass(frozen=True)
+class _Sighting:
+    time_s: float
+    speed_rpm: float
+    frequency_hz: float
+
+
+class SubsyncHistory:
+    """Sightings of the sub-synchronous line over the last `duration_s`, and their trend.
+
+    A window's line is recorded only if it stands clear of noise: amplitude ≥
+    `min_amplitude_um` and ≥ `min_snr` × the spectrum's noise floor.
+    """
+
+    def __init__(self, duration_s: float = 30.0, min_amplitude_um: float = 2.0,
+                 min_snr: float = 6.0) -> None:
+        self.duration_s = duration_s
+        self.min_amplitude_um = min_amplitude_um
+        self.min_snr = min_snr
+        self._sightings: deque[_Sighting] = deque()
+
+    def clear(self) -> None:
+        self._sightings.clear()
+
+    def add(self, time_s: float, speed_rpm: float, line: SpectralLine | None,
+            noise_floor_um: float) -> None:
+        """Record a window's line (if it is clear of noise) and forget old sightings."""
+        if line is not None and line.amplitude_um >= max(self.min_amplitude_um,
+                                                          self.min_snr * noise_floor_um):
+            self._sightings.append(_Sighting(time_s, speed_rpm, line.frequency_hz))
+        while self._sightings and self._sightings[0].time_s < time_s - self.duration_s:
+            self._sightings.popleft()
+
+    def trend(self) -> SubsyncTrend:
+        """Trend of the recorded sightings (see `SubsyncTrend`)."""
+        if not self._sightings:
+            return SubsyncTrend.empty()
+        speed = np.array([s.speed_rpm for s in self._sightings])
+        freq = np.array([s.frequency_hz for s in self._sightings])
+        ratio = freq / (speed / 60.0)
+        log_n, log_f = np.log(speed), np.log(freq)
+        spread = float(np.sum((log_n - log_n.mean()) ** 2))
+        slope = float(np.sum((log_n - log_n.mean()) * (log_f - log_f.mean())) / spread) \
+            if speed.size >= 2 and spread > 1e-12 else float("nan")
+        return SubsyncTrend(points=int(speed.size), slope=slope,
+                            speed_span=float(np.ptp(speed) / np.mean(speed)),
+                            speed_min_rpm=float(speed.min()), speed_max_rpm=float(speed.max()),
+                            frequency_min_hz=float(freq.min()), frequency_max_hz=float(freq.max()),
+                            ratio_min=float(ratio.min()), ratio_max=float(ratio.max()))

@@ -1,0 +1,107 @@
+"""Computed order tracking: resample probe signals onto a uniform shaft-angle grid.
+
+Over the last W complete revolutions (keyphasor to keyphasor) every channel is linearly
+interpolated at the times the shaft reaches θ = 2π·i/S, i = 0 … W·S−1. In that domain a
+component locked to the shaft (1X, 2X, exact ½X) is exactly periodic, so the FFT of the
+resampled data has exact bins at every multiple of 1/W order, even while speed changes —
+which a time-domain FFT cannot offer during a run-up. Order resolution is 1/W: telling
+0.46X from 0.5X needs W ≥ 32.
+
+Linear interpolation is accurate here because the probes are sampled far above the orders
+of interest (10 kHz against ≤ 10X of ≤ 170 Hz): the error at order m is below
+(2π·m·f₁·Δt)²/8 of the amplitude, 0.03 % for 1X at 66 Hz.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rotor_diagnostics.core.keyphasor import grid_times
+
+
+@dataclass(frozen=True)
+class OrderTracked:
+    """Signals on the shaft-angle grid of the last W revolutions.
+
+    Attributes:
+        samples_per_rev: S, grid points per revolution.
+        revolutions: W, number of complete revolutions.
+        pulses_s: the W+1 keyphasor pulse times bounding the revolutions.
+        signals_um: resampled channels, shape (m, W·S); column i is at θ = 2π·i/S after the
+            first pulse.
+    """
+
+    samples_per_rev: int
+    revolutions: int
+    pulses_s: np.ndarray
+    signals_um: np.ndarray
+
+    @property
+    def start_time_s(self) -> float:
+        return float(self.pulses_s[0])
+
+    @property
+    def end_time_s(self) -> float:
+        return float(self.pulses_s[-1])
+
+    @property
+    def duration_s(self) -> float:
+        return self.end_time_s - self.start_time_s
+
+    @property
+    def mean_speed_rpm(self) -> float:
+        """Mean speed over the window: W revolutions over their duration."""
+        return 60.0 * self.revolutions / self.duration_s
+
+    @property
+    def speed_rpm(self) -> np.ndarray:
+        """Speed of each revolution (r/min), shape (W,)."""
+        return 60.0 / np.diff(self.pulses_s)
+
+    def pair(self, index: int) -> tuple[np.ndarray, np.ndarray]:
+        """Rows 2·index and 2·index+1 (the x and y of one probe plane)."""
+        return self.signals_um[2 * index], self.signals_um[2 * index + 1]
+
+
+def resample_linear(time_s: np.ndarray, signals: np.ndarray, at_s: np.ndarray) -> np.ndarray:
+    """Linear interpolation of every row of `signals` (m, N) at the times `at_s` (K,).
+
+    One index search is shared by all rows, so eight channels cost little more than one.
+    Times slightly outside `time_s` are extrapolated from the end segment.
+    """
+    n = time_s.shape[0]
+    idx = np.clip(np.searchsorted(time_s, at_s, side="right") - 1, 0, n - 2)
+    t0 = time_s[idx]
+    frac = (at_s - t0) / (time_s[idx + 1] - t0)
+    left = signals[:, idx]
+    return left + frac * (signals[:, idx + 1] - left)
+
+
+def order_track(time_s: np.ndarray, signals: np.ndarray, pulses_s: np.ndarray,
+                samples_per_rev: int, revolutions: int) -> OrderTracked | None:
+    """Resample `signals` over the last `revolutions` complete revolutions.
+
+    Args:
+        time_s: sample times, shape (N,), increasing.
+        signals: channels to resample, shape (m, N), NaN-free.
+        pulses_s: keyphasor pulse times (see `keyphasor.pulse_times`), increasing.
+        samples_per_rev: S, grid points per revolution.
+        revolutions: W.
+
+    Returns:
+        The resampled window, or None if fewer than W complete revolutions lie inside the
+        samples.
+    """
+    inside = pulses_s[(pulses_s >= time_s[0] - 0.5 * _step(time_s)) & (pulses_s <= time_s[-1])]
+    if inside.shape[0] < revolutions + 1:
+        return None
+    bounds = inside[-(revolutions + 1):]
+    at = grid_times(bounds, samples_per_rev)
+    return OrderTracked(samples_per_rev, revolutions, bounds,
+                        resample_linear(time_s, signals, at))
+
+
+def _step(time_s: np.ndarray) -> float:
+    return float(time_s[1] - time_s[0]) if time_s.shape[0] > 1 else 0.0

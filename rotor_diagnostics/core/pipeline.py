@@ -1,0 +1,461 @@
+"""The diagnostics pipeline: probe blocks in, assessments out.
+
+    ProbeBlock → ProbeBuffer → keyphasor pulses → order tracking (W revolutions) →
+    spectra → PlaneFeatures / WindowFeatures → classifier → Debouncer → Assessment
+
+The same object serves the live node, `replay` over bags and `evaluate` over the fault
+matrix: it depends only on the block stream (the `time` channel is its clock), so a given
+stream always gives the same assessments.
+
+**Which planes.** Oil whirl and whip are born in the bearings, but the first bending mode
+they excite moves the disks most, so the sub-synchronous line stands highest above noise at
+a disk; the paper's unbalance is on disk 2. The *monitored* plane (spectrum, whirl/whip,
+published spectrum) is therefore `disk_c` by default. Rub happens at the disks, so every
+disk (`rules.rub_stations`, default both) is checked for rub. Severity follows ISO 7919-3,
+which judges relative shaft vibration at the bearings: `severity_stations` defaults to both
+bearings. All four planes are analysed so each check can use any of them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Mapping
+
+import numpy as np
+
+from rotor_diagnostics.core.bode import NaturalFrequencyLearner
+from rotor_diagnostics.core.buffer import BufferSettings, ProbeBuffer, ProbeHealth, StreamCounters, fill_nan
+from rotor_diagnostics.core.classifier import (CONDITIONS, OIL_WHIP, OIL_WHIRL, RUB, UNKNOWN, Classifier,
+                                          Debouncer, RuleClassifier, RuleThresholds, Verdict,
+                                          as_classifier, check_verdict)
+from rotor_diagnostics.core.features import (FeatureSettings, SubsyncHistory, WindowFeatures,
+                                        plane_features)
+from rotor_diagnostics.core.keyphasor import irregular_revolutions, pulse_times
+from rotor_diagnostics.core.levels import Level, worst
+from rotor_diagnostics.core.order_tracking import order_track
+from rotor_diagnostics.core.severity import assess_severity
+from rotor_diagnostics.core.validation import SettingsError, check_choice, check_number, check_order
+from rotor_diagnostics.core.stream import STATIONS, ProbeBlock
+
+CHECKS: tuple[str, ...] = ("condition", "oil whirl", "oil whip", "rub", "vibration level", "probes")
+_CHECK_OF = {OIL_WHIRL: "oil whirl", OIL_WHIP: "oil whip", RUB: "rub"}
+
+
+@dataclass(frozen=True)
+class DiagnosticsSettings:
+    """Everything the pipeline needs; `validate()` names any bad field, value and range.
+
+    Units: s, Hz, r/min; µm for displacement (zero-to-peak radii, except the set-points
+    `alert_um` / `danger_um`, which are peak-to-peak like the ISO zones).
+
+    `probe_range_um` defaults to 10 mm, beyond any motion the shipped rigs allow (bearing
+    clearance 1 mm, rub bar 2 mm), so by default it only catches broken data; set it to the
+    linear range of real probes. `first_natural_hz` None means: learn it from a run-up.
+    `rub_clearance_um` None means unknown (the near-clearance indicator is then off).
+    """
+
+    monitored_station: str = "disk_c"
+    analysed_stations: tuple[str, ...] = STATIONS
+    severity_stations: tuple[str, ...] = ("bearing_a", "bearing_d")
+    samples_per_rev: int = 128
+    window_revolutions: int = 32
+    update_period_s: float = 0.5
+    buffer_s: float = 8.0
+    keyphasor_delay_samples: float = 0.5
+    keyphasor_timeout_s: float = 1.0
+    probe_range_um: float = 10_000.0
+    flatline_std_um: float = 1e-3
+    flatline_window_s: float = 0.2
+    max_nan_fraction: float = 0.01
+    fault_hold_s: float = 1.0
+    first_natural_hz: float | None = None
+    learn_first_natural: bool = True
+    rub_clearance_um: float | None = None
+    alert_um: float | None = None
+    danger_um: float | None = None
+    debounce_windows: int = 3
+    history_s: float = 30.0
+    history_min_amplitude_um: float = 2.0
+    spectrum_max_hz: float = 1000.0
+    max_spectrum_points: int = 4096
+    rules: RuleThresholds = field(default_factory=RuleThresholds)
+
+    def validate(self) -> None:
+        """Raise SettingsError naming the first field that is wrong."""
+        o = "DiagnosticsSettings"
+        check_choice(o, "monitored_station", self.monitored_station, STATIONS)
+        for name in ("analysed_stations", "severity_stations"):
+            value = getattr(self, name)
+            if not isinstance(value, tuple) or not value:
+                raise SettingsError(f"{o}.{name} = {value!r} is not a non-empty tuple of stations")
+            for station in value:
+                check_choice(o, name, station, STATIONS)
+        for name, value in (("monitored_station", (self.monitored_station,)),
+                            ("severity_stations", self.severity_stations),
+                            ("rules.rub_stations", self.rules.rub_stations)):
+            missing = [s for s in value if s not in self.analysed_stations]
+            if missing:
+                raise SettingsError(f"{o}.{name} = {value!r}: {', '.join(missing)} not in "
+                                    f"analysed_stations {self.analysed_stations!r}")
+        check_number(o, "samples_per_rev", self.samples_per_rev, 16, 1024, integer=True)
+        check_number(o, "window_revolutions", self.window_revolutions, 4, 256, integer=True)
+        if self.samples_per_rev * self.window_revolutions > 65536:
+            raise SettingsError(f"{o}.samples_per_rev × window_revolutions = "
+                                f"{self.samples_per_rev * self.window_revolutions} exceeds 65536 points")
+        check_number(o, "update_period_s", self.update_period_s, 0.01, 60.0)
+        check_number(o, "buffer_s", self.buffer_s, 0.5, 120.0)
+        check_number(o, "keyphasor_delay_samples", self.keyphasor_delay_samples, 0.0, 2.0)
+        check_number(o, "keyphasor_timeout_s", self.keyphasor_timeout_s, 0.01, 60.0)
+        check_number(o, "probe_range_um", self.probe_range_um, 0.0, 1e5, low_open=True)
+        check_number(o, "flatline_std_um", self.flatline_std_um, 0.0, 100.0)
+        check_number(o, "flatline_window_s", self.flatline_window_s, 0.001, self.buffer_s)
+        check_number(o, "max_nan_fraction", self.max_nan_fraction, 0.0, 1.0)
+        check_number(o, "fault_hold_s", self.fault_hold_s, 0.001, self.buffer_s)
+        check_number(o, "first_natural_hz", self.first_natural_hz, 0.0, 1000.0, low_open=True,
+                     optional=True)
+        if not isinstance(self.learn_first_natural, bool):
+            raise SettingsError(f"{o}.learn_first_natural = {self.learn_first_natural!r} is not a bool")
+        check_number(o, "rub_clearance_um", self.rub_clearance_um, 0.0, 1e5, low_open=True, optional=True)
+        check_number(o, "alert_um", self.alert_um, 0.0, 1e5, low_open=True, optional=True)
+        check_number(o, "danger_um", self.danger_um, 0.0, 1e5, low_open=True, optional=True)
+        if (self.alert_um is None) != (self.danger_um is None):
+            raise SettingsError(f"{o}.alert_um = {self.alert_um!r} and danger_um = {self.danger_um!r}: "
+                                "give both set-points or neither (neither = ISO 7919-3 zones)")
+        if self.alert_um is not None:
+            check_order(o, "alert_um", self.alert_um, "danger_um", self.danger_um)
+        check_number(o, "debounce_windows", self.debounce_windows, 1, 100, integer=True)
+        check_number(o, "history_s", self.history_s, 1.0, 3600.0)
+        check_number(o, "history_min_amplitude_um", self.history_min_amplitude_um, 0.0, 1e4)
+        check_number(o, "spectrum_max_hz", self.spectrum_max_hz, 1.0, 1e5)
+        check_number(o, "max_spectrum_points", self.max_spectrum_points, 256, 65536, integer=True)
+        if not isinstance(self.rules, RuleThresholds):
+            raise SettingsError(f"{o}.rules = {self.rules!r} is not a RuleThresholds")
+        self.rules.validate()
+
+    def buffer_settings(self) -> BufferSettings:
+        return BufferSettings(capacity_s=self.buffer_s, probe_range_um=self.probe_range_um,
+                              flatline_std_um=self.flatline_std_um,
+                              flatline_window_s=self.flatline_window_s,
+                              max_nan_fraction=self.max_nan_fraction,
+                              keyphasor_timeout_s=self.keyphasor_timeout_s,
+                              fault_hold_s=self.fault_hold_s)
+
+    def feature_settings(self) -> FeatureSettings:
+        return FeatureSettings(rub_clearance_um=self.rub_clearance_um,
+                               max_spectrum_points=self.max_spectrum_points)
+
+
+@dataclass(frozen=True)
+class Spectrum:
+    """Full spectrum of the monitored plane: frequency (Hz, negative = reverse), radius (µm)."""
+
+    frequency_hz: np.ndarray
+    amplitude_um: np.ndarray
+
+
+@dataclass(frozen=True)
+class CheckStatus:
+    """One check, shaped like a `diagnostic_msgs/DiagnosticStatus` (level as in that message)."""
+
+    name: str
+    level: Level
+    message: str
+    values: dict[str, str]
+
+
+@dataclass(frozen=True)
+class Assessment:
+    """The pipeline's output for one update.
+
+    Attributes:
+        time_s: stream time of the last sample when the assessment was made.
+        condition: `normal`, `unknown`, or present conditions joined by `+` in the order
+            oil_whirl+oil_whip+rub.
+        statuses: one CheckStatus per name in `CHECKS`, in that order.
+        spectrum: full spectrum of the monitored plane, or None without an analysis window.
+        features: the window's features, or None without an analysis window.
+        verdict: the debounced verdict.
+        health: ProbeHealth of every station.
+    """
+
+    time_s: float
+    condition: str
+    statuses: list[CheckStatus]
+    spectrum: Spectrum | None
+    features: WindowFeatures | None
+    verdict: Verdict
+    health: Mapping[str, ProbeHealth]
+
+    def status(self, name: str) -> CheckStatus:
+        for s in self.statuses:
+            if s.name == name:
+                return s
+        raise KeyError(f"no check named {name!r}; checks are {', '.join(CHECKS)}")
+
+
+def _fmt(value: Any) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return str(value)
+
+
+def _strings(values: Mapping[str, Any]) -> dict[str, str]:
+    return {str(k): _fmt(v) for k, v in values.items()}
+
+
+class DiagnosticsPipeline:
+    """Stateful signal chain of one rig; feed it every block in stream order.
+
+    Args:
+        settings: validated on construction (SettingsError names the bad field).
+        classifier: a `Classifier`, a class, or a `classify(features, context)` function
+            (see `classifier`); None uses the package's `RuleClassifier`.
+    """
+
+    def __init__(self, settings: DiagnosticsSettings | None = None, classifier: Any = None) -> None:
+        self.settings = settings or DiagnosticsSettings()
+        self.settings.validate()
+        s = self.settings
+        self.buffer = ProbeBuffer(s.buffer_settings())
+        self.classifier: Classifier = RuleClassifier(s.rules) if classifier is None \
+            else as_classifier(classifier, s.rules)
+        self._debouncer = Debouncer(s.debounce_windows)
+        self._history = SubsyncHistory(s.history_s, s.history_min_amplitude_um, s.rules.subsync_min_snr)
+        self._learner = NaturalFrequencyLearner()
+        self._features = s.feature_settings()
+        self._last_emit: float | None = None
+        self._reported = StreamCounters()
+        self._reported_nan = 0
+        self._window_s = 0.0
+        self._resets = 0
+        self.last_assessment: Assessment | None = None
+
+    # ------------------------------------------------------------------ public
+    def process(self, block: ProbeBlock) -> Assessment | None:
+        """Feed one block; return an Assessment at most once per `update_period_s` of stream time.
+
+        Returns None while the first W revolutions fill (keyphasor present), between updates,
+        and for a block that could not be accepted before any data. Without a keyphasor for
+        longer than `keyphasor_timeout_s` it returns `unknown` assessments with STALE checks.
+        Never raises on bad data.
+        """
+        self.buffer.push(block)
+        now = self.buffer.latest_time_s
+        if now is None:
+            return None
+        if self.buffer.counters.time_resets != self._resets:
+            self._resets = self.buffer.counters.time_resets
+            self._history.clear()
+            self._last_emit = None
+        if self._last_emit is not None and now - self._last_emit < self.settings.update_period_s - 1e-9:
+            return None
+        result = self._assess(now)
+        if result is not None:
+            self._last_emit = now
+            self.last_assessment = result
+        return result
+
+    def tick(self, now_s: float) -> Assessment | None:
+        """Call on a timer (stream/sim clock): a STALE `unknown` assessment when no block has
+        arrived for longer than the window (or `keyphasor_timeout_s`, whichever is longer),
+        at most once per `update_period_s`; otherwise None.
+        """
+        latest = self.buffer.latest_time_s
+        limit = max(self.settings.keyphasor_timeout_s, self._window_s)
+        if latest is not None and now_s - latest <= limit:
+            return None
+        if self._last_emit is not None and now_s - self._last_emit < self.settings.update_period_s - 1e-9 \
+                and now_s >= self._last_emit:
+            return None
+        since = "no probe data yet" if latest is None else f"no probe data for {now_s - latest:.3g} s"
+        result = self._unknown(now_s, since, Level.STALE)
+        self._last_emit = now_s
+        self.last_assessment = result
+        return result
+
+    def health(self) -> dict[str, ProbeHealth]:
+        """Current ProbeHealth of every station."""
+        return {s: self.buffer.health(s) for s in STATIONS}
+
+    # ------------------------------------------------------------------ analysis
+    def _assess(self, now: float) -> Assessment | None:
+        s = self.settings
+        if self.buffer.keyphasor_missing():
+            return self._unknown(now, f"no keyphasor pulse for more than {s.keyphasor_timeout_s:g} s",
+                                 Level.STALE)
+        win = self.buffer.window()
+        dt = self.buffer.sample_period_s
+        if win.n_samples < 2 or dt is None:
+            return None
+        pulses = pulse_times(win.time_s, win.keyphasor, dt, s.keyphasor_delay_samples)
+        pulses = pulses[pulses >= win.time_s[0] - 0.5 * dt]
+        w = s.window_revolutions
+        if pulses.shape[0] < w + 1:
+            if self.buffer.span_s >= s.buffer_s - 2.0 * dt:
+                return self._unknown(now, f"speed too low: {w} revolutions do not fit in the "
+                                          f"{s.buffer_s:g} s buffer", Level.OK)
+            return None
+        bounds = pulses[-(w + 1):]
+        if irregular_revolutions(bounds) > 0:
+            return self._unknown(now, "keyphasor irregular (a revolution's period jumped by more "
+                                      "than 30 %: missed or spurious pulse)", Level.STALE)
+        i0 = max(int(np.searchsorted(win.time_s, bounds[0])) - 1, 0)
+        i1 = min(int(np.searchsorted(win.time_s, bounds[-1])) + 1, win.n_samples)
+        seg_t = win.time_s[i0:i1]
+        rows = sorted({r for st in s.analysed_stations for r in (2 * STATIONS.index(st),
+                                                                 2 * STATIONS.index(st) + 1)})
+        seg = np.vstack([fill_nan(win.displacement_um[r, i0:i1]) for r in rows])
+        tracked = order_track(seg_t, seg, bounds, s.samples_per_rev, w)
+        if tracked is None:
+            return None
+        self._window_s = tracked.duration_s
+        health = self.health()
+        planes = {}
+        for st in s.analysed_stations:
+            if not health[st].ok:
+                continue
+            ix, iy = rows.index(2 * STATIONS.index(st)), rows.index(2 * STATIONS.index(st) + 1)
+            planes[st] = plane_features(st, seg[ix], seg[iy], dt, tracked.signals_um[ix],
+                                        tracked.signals_um[iy], tracked, self._features)
+        speed = tracked.mean_speed_rpm
+        monitored = planes.get(s.monitored_station)
+        if monitored is not None:
+            self._history.add(tracked.end_time_s, speed, monitored.subsync_hz, monitored.noise_floor_um)
+            one = monitored.harmonic(1)
+            self._learner.add(speed, one.forward_um, (-one.forward_phase_deg) % 360.0)
+        fn, source = self._first_natural()
+        per_rev = tracked.speed_rpm
+        features = WindowFeatures(
+            time_s=tracked.end_time_s, start_time_s=tracked.start_time_s, speed_rpm=speed,
+            speed_min_rpm=float(per_rev.min()), speed_max_rpm=float(per_rev.max()),
+            window_revolutions=w, monitored_station=s.monitored_station, planes=planes,
+            subsync_trend=self._history.trend(), first_natural_hz=fn, first_natural_source=source,
+            rub_clearance_um=s.rub_clearance_um)
+        raw = check_verdict(self.classifier.update(features), f"classifier {self.classifier!r} ")
+        verdict = self._debouncer.apply(raw)
+        spectrum = None
+        if monitored is not None:
+            spec = monitored.spectrum_hz.trimmed(s.spectrum_max_hz)
+            spectrum = Spectrum(spec.frequency, spec.amplitude_um)
+        statuses = [self._condition_status(verdict, features)]
+        statuses += [self._finding_status(verdict, c) for c in CONDITIONS]
+        statuses.append(self._severity_status(features, health))
+        statuses.append(self._probe_status(health, ""))
+        return Assessment(now, verdict.condition, statuses, spectrum, features, verdict, health)
+
+    def _first_natural(self) -> tuple[float | None, str]:
+        if self.settings.first_natural_hz is not None:
+            return self.settings.first_natural_hz, "setting"
+        if self.settings.learn_first_natural:
+            est = self._learner.estimate()
+            if est is not None:
+                return est.frequency_hz, "run-up"
+        return None, "none"
+
+    def _unknown(self, now: float, reason: str, level: Level) -> Assessment:
+        verdict = self._debouncer.apply(Verdict.unknown(reason))
+        health = self.health()
+        values = {"reason": reason, "time_s": now}
+        statuses = [CheckStatus(name, level, f"unknown: {reason}", _strings(values))
+                    for name in CHECKS[:-1]]
+        statuses.append(self._probe_status(health, reason))
+        return Assessment(now, UNKNOWN, statuses, None, None, verdict, health)
+
+    # ------------------------------------------------------------------ statuses
+    def _condition_status(self, verdict: Verdict, features: WindowFeatures) -> CheckStatus:
+        values: dict[str, Any] = {"condition": verdict.condition, "speed_rpm": features.speed_rpm,
+                                  "window_revolutions": features.window_revolutions,
+                                  "monitored_station": features.monitored_station,
+                                  "first_natural_hz": features.first_natural_hz
+                                  if features.first_natural_hz is not None else float("nan"),
+                                  "first_natural_source": features.first_natural_source,
+                                  "time_s": features.time_s}
+        values.update(verdict.evidence)
+        if verdict.unknown_reason:
+            return CheckStatus("condition", Level.STALE, f"unknown: {verdict.unknown_reason}",
+                               _strings(values))
+        present = [f for f in verdict.findings if f.present]
+        level = worst([f.level for f in present]) if present else Level.OK
+        message = "; ".join(f.message for f in present) or "normal: no fault rule holds"
+        if verdict.notes:
+            values["notes"] = " | ".join(verdict.notes)
+            if level == Level.OK:
+                level = Level.WARN
+                message += " (" + "; ".join(verdict.notes) + ")"
+        return CheckStatus("condition", level, f"{verdict.condition}: {message}", _strings(values))
+
+    def _finding_status(self, verdict: Verdict, condition: str) -> CheckStatus:
+        name = _CHECK_OF[condition]
+        if verdict.unknown_reason:
+            return CheckStatus(name, Level.STALE, f"unknown: {verdict.unknown_reason}", {})
+        f = verdict.finding(condition)
+        if f is None:
+            return CheckStatus(name, Level.OK, "not judged by the classifier", {})
+        values = {"present": f.present, "detail": f.detail, **f.evidence}
+        return CheckStatus(name, f.level if f.present else Level.OK, f.message, _strings(values))
+
+    def _severity_status(self, features: WindowFeatures, health: Mapping[str, ProbeHealth]) -> CheckStatus:
+        s = self.settings
+        results = []
+        for st in s.severity_stations:
+            plane = features.planes.get(st)
+            pk = plane.overall_pk_pk_um if plane is not None else float("nan")
+            results.append(assess_severity(st, pk, features.speed_rpm, plane is not None and health[st].ok,
+                                           s.alert_um, s.danger_um))
+        level = worst([r.level for r in results])
+        values: dict[str, Any] = {"speed_rpm": features.speed_rpm}
+        for r in results:
+            values[f"{r.station}_pk_pk_um"] = r.pk_pk_um
+            values[f"{r.station}_zone"] = r.zone or "-"
+            values[f"{r.station}_basis"] = r.basis
+            values[f"{r.station}_alert_um"] = r.alert_um
+            values[f"{r.station}_danger_um"] = r.danger_um
+        judged = [r for r in results if r.level != Level.STALE]
+        if not judged:
+            return CheckStatus("vibration level", Level.STALE, "not judged: no severity plane with "
+                               "valid probes", _strings(values))
+        top = max(judged, key=lambda r: (r.level, r.pk_pk_um / r.danger_um))
+        word = {Level.OK: "normal", Level.WARN: "ALERT", Level.ERROR: "DANGER"}[top.level]
+        zone_txt = f" zone {top.zone}" if top.zone else ""
+        message = (f"{word}: {top.station} {top.pk_pk_um:.3g} µm pk-pk{zone_txt} (alert "
+                   f"{top.alert_um:.3g}, danger {top.danger_um:.3g} µm, {top.basis})")
+        return CheckStatus("vibration level", level, message, _strings(values))
+
+    def _probe_status(self, health: Mapping[str, ProbeHealth], reason: str) -> CheckStatus:
+        counters = self.buffer.counters
+        nan_total = sum(sum(h.nan_samples) for h in health.values())
+        new_events = counters.anomalies - self._reported.anomalies
+        new_nan = nan_total - self._reported_nan
+        self._reported, self._reported_nan = counters, nan_total
+        bad = [h for st, h in health.items() if st in self.settings.analysed_stations and not h.ok]
+        values: dict[str, Any] = dict(counters.__dict__)
+        values["nan_samples"] = nan_total
+        for st, h in health.items():
+            problems = [r for r in h.reasons if not r.startswith("keyphasor")]
+            values[f"{st}"] = "; ".join(problems) or "ok"
+        any_h = next(iter(health.values()))
+        values["keyphasor"] = "missing" if any_h.keyphasor_missing else "ok"
+        values["keyphasor_age_s"] = any_h.keyphasor_age_s if any_h.keyphasor_age_s is not None \
+            else float("nan")
+        messages = [f"{h.station}: {'; '.join(r for r in h.reasons if not r.startswith('keyphasor'))}"
+                    for h in bad]
+        if bad:
+            level = Level.ERROR
+        elif any_h.keyphasor_missing or reason.startswith("keyphasor") or new_events > 0 or new_nan > 0:
+            level = Level.WARN
+        else:
+            level = Level.OK
+        if any_h.keyphasor_missing:
+            messages.append(f"keyphasor missing (no pulse for more than {self.settings.keyphasor_timeout_s:g} s)")
+        elif reason.startswith("keyphasor"):
+            messages.append(reason)
+        if new_events > 0:
+            messages.append(f"{new_events} stream anomalies since the last update "
+                            f"(gaps {counters.gaps}, duplicates {counters.duplicate_blocks}, "
+                            f"out of order {counters.out_of_order_blocks}, malformed "
+                            f"{counters.malformed_blocks})")
+        if new_nan > 0:
+            messages.append(f"{new_nan} NaN samples since the last update")
+        return CheckStatus("probes", level, "; ".join(messages) or "all probes OK", _strings(values))

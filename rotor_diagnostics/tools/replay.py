@@ -1,0 +1,462 @@
+"""CLI `replay`: run the diagnostics over a recorded bag, or republish it with its timing.
+
+    replay BAG [--from T] [--to T] [--report FILE] [--params-file FILE] [--publish [--rate R]]
+
+Offline (default): the bag's probe blocks go through `DiagnosticsPipeline` as fast as it
+runs, with a progress bar on stderr (on a terminal); stdout gets the condition timeline:
+each change of condition with its sim time and the evidence (`values`) of the checks that
+fire (WARN or ERROR). `--report FILE.json|FILE.csv` writes the same timeline to a file.
+`--from` / `--to` select sim time in seconds (the probe blocks' time channel).
+`--params-file FILE`: the diagnostics node's ROS 2 parameters file (e.g.
+config/diagnostics.yaml, the one the launch file gives the node), read as the node reads it
+(its `rotor_diagnostics` / `/**` sections, nested keys as `rules.<name>`), so the timeline
+is the live node's; without it the pipeline's defaults apply (f_n learnt from a run-up,
+unlike the shipped file's 31 Hz: a whip at constant speed is then not recognised as whip).
+
+`--publish`: republishes every recorded topic under its recorded (fully-qualified) name,
+serialised bytes as they are, with the recorded QoS (reliability, durability, depth) and the
+recorded spacing of the bag timestamps (times `--rate`). /clock: the bag's own /clock
+messages when it has them, else one per probe block with its last sample's sim time.
+
+A damaged bag: everything up to the damage, then one line saying where it stopped, exit 2.
+No probe data, or no bag: one line, exit 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import struct
+import sys
+import time
+from collections.abc import Callable, Iterable, Sequence
+from contextlib import suppress
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any, Protocol, TextIO
+
+from rotor_diagnostics.bags.errors import BagDamaged, BagError
+from rotor_diagnostics.bags.bagfile import CLOCK_TOPIC, PROBES_TOPIC, BagReader, decode_probe_block
+from rotor_diagnostics.core.stream import ProbeBlock
+
+REPORT_FORMATS = (".json", ".csv")
+LEVEL_NAMES = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}  # diagnostic_msgs/DiagnosticStatus
+LINGER_S = 0.5
+
+
+class Pipeline(Protocol):
+    def process(self, block: ProbeBlock) -> Any: ...
+
+
+@dataclass(frozen=True)
+class Evidence:
+    """One firing check at a change of condition."""
+
+    check: str
+    level: str
+    message: str
+    values: dict[str, str]
+
+
+@dataclass(frozen=True)
+class Change:
+    """The condition changed to `condition` at sim time `time_s`."""
+
+    time_s: float
+    condition: str
+    previous: str | None
+    evidence: list[Evidence]
+
+
+@dataclass
+class ReplayResult:
+    """The condition timeline of one bag, and how far reading got."""
+
+    bag: str
+    changes: list[Change] = field(default_factory=list)
+    blocks: int = 0
+    first_s: float | None = None
+    last_s: float | None = None
+    stopped: str | None = None
+
+    def text(self) -> str:
+        """The timeline as lines for a person."""
+        span = "no blocks" if self.first_s is None else \
+            f"{self.blocks} blocks, sim time {self.first_s:.3f} .. {self.last_s:.3f} s"
+        lines = [f"condition timeline of {self.bag} ({span}):"]
+        for change in self.changes:
+            before = change.previous or "start"
+            lines.append(f"{change.time_s:10.3f} s  {before} -> {change.condition}")
+            for ev in change.evidence:
+                values = ", ".join(f"{k}={v}" for k, v in ev.values.items())
+                lines.append(f"{'':14}{ev.check} [{ev.level}] {ev.message}"
+                             + (f" ({values})" if values else ""))
+        if not self.changes:
+            lines.append("  (the pipeline gave no assessment)")
+        return "\n".join(lines)
+
+    def save(self, path: Path | str) -> None:
+        """Write the timeline as JSON or CSV, by the file's extension.
+
+        Raises:
+            ValueError: the extension is neither .json nor .csv.
+        """
+        path = Path(path)
+        if path.suffix == ".json":
+            path.write_text(json.dumps(asdict(self), indent=2) + "\n")
+        elif path.suffix == ".csv":
+            with path.open("w", newline="") as f:
+                out = csv.writer(f)
+                out.writerow(["time_s", "condition", "previous", "check", "level", "message",
+                              "values"])
+                for c in self.changes:
+                    for ev in c.evidence or [Evidence("", "", "", {})]:
+                        out.writerow([f"{c.time_s:.6f}", c.condition, c.previous or "",
+                                      ev.check, ev.level, ev.message,
+                                      json.dumps(ev.values) if ev.check else ""])
+        else:
+            raise ValueError(f"report {path}: use a .json or .csv file name")
+
+
+def level_name(level: Any) -> str:
+    """A status level (int, Level, or the 1-byte `bytes` of DiagnosticStatus) by name."""
+    value = level[0] if isinstance(level, (bytes, bytearray)) else int(level)
+    return LEVEL_NAMES.get(value, str(value))
+
+
+def firing(statuses: Iterable[Any]) -> list[Evidence]:
+    """The checks at WARN or ERROR, with their evidence values."""
+    return [Evidence(s.name, level_name(s.level), s.message,
+                     {str(k): str(v) for k, v in dict(s.values).items()})
+            for s in statuses if level_name(s.level) in ("WARN", "ERROR")]
+
+
+class Progress:
+    """A progress bar on a terminal's stderr, redrawn at most 10 times a second."""
+
+    def __init__(self, total: int | None, stream: TextIO = sys.stderr,
+                 enabled: bool | None = None) -> None:
+        self.total, self.stream = total, stream
+        self.enabled = stream.isatty() if enabled is None else enabled
+        self._last = 0.0
+
+    def update(self, done: int, sim_s: float | None) -> None:
+        now = time.monotonic()
+        if not self.enabled or now - self._last < 0.1:
+            return
+        self._last = now
+        when = "" if sim_s is None else f" t={sim_s:.2f} s"
+        if self.total:
+            frac = min(1.0, done / self.total)
+            bar = "#" * int(30 * frac)
+            self.stream.write(f"\r[{bar:<30}] {100 * frac:5.1f}% {done}/{self.total}{when}")
+        else:
+            self.stream.write(f"\r{done} blocks{when}")
+        self.stream.flush()
+
+    def close(self) -> None:
+        if self.enabled:
+            self.stream.write("\r\033[K")
+            self.stream.flush()
+
+
+def run_offline(bag: Path | str, pipeline: Pipeline, start_s: float | None = None,
+                end_s: float | None = None, progress: bool | None = None) -> ReplayResult:
+    """Feed the bag's probe blocks through the pipeline and collect the condition timeline.
+
+    Raises:
+        NoProbeData, BagNotFound, BagUnreadable, AmbiguousTopic: nothing to replay.
+        (Damage is not raised: it ends the timeline and is noted in `stopped`.)
+    """
+    result = ReplayResult(str(bag))
+    with BagReader(bag) as reader:
+        name = reader.resolve(PROBES_TOPIC)
+        bar = Progress(reader.topics[name].count if name else None, enabled=progress)
+        current: str | None = None
+        try:
+            for block in reader.probe_blocks(start_s, end_s):
+                result.blocks += 1
+                if result.first_s is None:
+                    result.first_s = float(block.time_s[0])
+                result.last_s = float(block.time_s[-1])
+                bar.update(reader.messages_read, result.last_s)
+                assessment = pipeline.process(block)
+                if assessment is None or assessment.condition == current:
+                    continue
+                result.changes.append(Change(float(assessment.time_s), assessment.condition,
+                                             current, firing(assessment.statuses)))
+                current = assessment.condition
+        except BagDamaged as exc:
+            result.stopped = str(exc)
+        finally:
+            bar.close()
+    return result
+
+
+def make_pipeline() -> Pipeline:
+    """The package's diagnostics pipeline with its default settings."""
+    from rotor_diagnostics.core.pipeline import DiagnosticsPipeline, DiagnosticsSettings
+    return DiagnosticsPipeline(DiagnosticsSettings())
+
+
+class ParamsFileError(ValueError):
+    """A parameters file that cannot be read or holds values the node would refuse."""
+
+
+def _applies(key: str, node_name: str) -> bool:
+    """Whether a parameters-file section reaches a node named `node_name` in the root
+    namespace, as rcl matches it: `/**`, `/**/name`, `/*`, `/name` and `name` do; `/*/name`
+    (one namespace level) and other nodes' sections do not."""
+    parts = [p for p in key.split("/") if p]
+    if not parts:
+        return False
+    *namespace, name = parts
+    return name in (node_name, "*", "**") and all(p == "**" for p in namespace)
+
+
+def _flatten(values: dict[str, Any], prefix: str = "") -> dict[str, Any]:
+    flat: dict[str, Any] = {}
+    for key, value in values.items():
+        name = f"{prefix}{key}"
+        if isinstance(value, dict):
+            flat.update(_flatten(value, name + "."))
+        else:
+            flat[name] = value
+    return flat
+
+
+def parameters_from_file(path: Path | str, node_name: str = "rotor_diagnostics") -> dict[str, Any]:
+    """The parameters a ROS 2 parameters file gives the node (later sections win).
+
+    Raises:
+        ParamsFileError: the file cannot be read or is not a parameters file.
+    """
+    import yaml
+    try:
+        data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+    except (OSError, yaml.YAMLError) as exc:
+        raise ParamsFileError(f"--params-file {path}: {exc}") from None
+    if not isinstance(data, dict):
+        raise ParamsFileError(f"--params-file {path}: not a ROS 2 parameters file")
+    values: dict[str, Any] = {}
+    for key, section in data.items():
+        if _applies(str(key), node_name) and isinstance(section, dict):
+            params = section.get("ros__parameters")
+            if isinstance(params, dict):
+                values.update(_flatten(params))
+    return values
+
+
+def make_configured_pipeline(params_file: Path | str) -> Pipeline:
+    """The live node's pipeline (settings and guarded classifier) for a parameters file.
+
+    Names the node does not declare are ignored, as the node ignores them, with a line on
+    stderr.
+
+    Raises:
+        ParamsFileError: the file cannot be read, a value is out of range, or the classifier
+            cannot be loaded (what would stop the node at start-up).
+    """
+    from rotor_diagnostics.ros.node import ALL_PARAMETERS, ClassifierHealth, StartupError, \
+        build_pipeline, parameter_text, settings_from_parameters
+    from rotor_diagnostics.core.validation import SettingsError
+    given = parameters_from_file(params_file)
+    known = {p.name: p.default for p in ALL_PARAMETERS}
+    unknown = sorted(set(given) - set(known))
+    if unknown:  # the node ignores them too (it declares its parameters, allows no others)
+        print(f"replay: --params-file {params_file}: ignoring {', '.join(unknown)} (not "
+              "parameters of the diagnostics node)", file=sys.stderr)
+    values = dict(known, **{k: v for k, v in given.items() if k in known})
+    try:
+        settings = settings_from_parameters(values)
+        return build_pipeline(settings, str(values["classifier"]), ClassifierHealth())
+    except SettingsError as exc:
+        raise ParamsFileError(f"--params-file {params_file}: parameter {parameter_text(exc)}") \
+            from None
+    except StartupError as exc:
+        raise ParamsFileError(f"--params-file {params_file}: {exc}") from None
+
+
+# ----------------------------------------------------------------------------- --publish
+
+
+def publisher_qos(offered: Sequence[Any], fallback: Any | None) -> Any:
+    """rclpy QoS for republishing: the recorded reliability, durability and depth."""
+    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+    from rosbags.interfaces import QosDurability, QosHistory, QosReliability
+    qos = offered[0] if offered else fallback
+    if qos is None:
+        return QoSProfile(depth=10)
+    best_effort = any(q.reliability == QosReliability.BEST_EFFORT for q in offered or [qos])
+    latched = qos.durability == QosDurability.TRANSIENT_LOCAL
+    depth = qos.depth if qos.history == QosHistory.KEEP_LAST and qos.depth > 0 else 10
+    return QoSProfile(
+        history=HistoryPolicy.KEEP_LAST, depth=depth,
+        reliability=ReliabilityPolicy.BEST_EFFORT if best_effort else ReliabilityPolicy.RELIABLE,
+        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+
+
+def republish(bag: Path | str, start_s: float | None, end_s: float | None, rate: float,
+              delay_s: float, stop: Callable[[], bool]) -> ReplayResult:
+    """Publish the bag's messages with their recorded spacing until done or `stop()`.
+
+    Raises:
+        BagNotFound, BagUnreadable: no bag. (Damage ends publishing; see `stopped`.)
+    """
+    import rclpy
+    from rosgraph_msgs.msg import Clock
+
+    from rotor_diagnostics.bags.bagfile import sim_ns, topic_spec
+    from rotor_diagnostics.ros.record import message_class
+
+    result = ReplayResult(str(bag))
+    node = rclpy.create_node("rotor_replay")
+    with BagReader(bag) as reader:
+        topics = reader.topics
+        pubs: dict[str, Any] = {}
+        for name, info in topics.items():
+            spec = topic_spec(name)
+            try:
+                cls = message_class(info.msgtype)
+            except (ImportError, AttributeError, ValueError):
+                print(f"replay: not publishing {name}: type {info.msgtype} is not available",
+                      file=sys.stderr)
+                continue
+            pubs[name] = node.create_publisher(cls, name, publisher_qos(
+                info.qos, spec.qos if spec else None))
+        probes = reader.resolve(PROBES_TOPIC)
+        clock_pub = None if CLOCK_TOPIC in topics else node.create_publisher(
+            Clock, CLOCK_TOPIC, publisher_qos((), topic_spec(CLOCK_TOPIC).qos))
+        end = time.monotonic() + delay_s
+        while time.monotonic() < end and not stop():
+            rclpy.spin_once(node, timeout_sec=0.05)
+        first_stamp: int | None = None
+        wall0 = 0.0
+        sim: float | None = None
+        try:
+            for msg in reader.messages(pubs):
+                if stop():
+                    break
+                block = _probe_or_none(msg.data) if msg.topic == probes else None
+                if block is not None:
+                    sim = float(block.time_s[-1])
+                elif msg.topic == CLOCK_TOPIC:
+                    with suppress(ValueError, struct.error, IndexError):
+                        clock = msg.decode().clock
+                        sim = clock.sec + clock.nanosec * 1e-9
+                if sim is not None and end_s is not None and sim >= end_s:
+                    break
+                if start_s is not None and (sim is None or sim < start_s):
+                    continue
+                if first_stamp is None:
+                    first_stamp, wall0 = msg.stamp_ns, time.monotonic()
+                due = wall0 + (msg.stamp_ns - first_stamp) / 1e9 / rate
+                while (wait := due - time.monotonic()) > 0 and not stop():
+                    time.sleep(min(wait, 0.05))
+                pubs[msg.topic].publish(msg.data)
+                if block is not None:
+                    result.blocks += 1
+                    result.first_s = result.first_s if result.first_s is not None \
+                        else float(block.time_s[0])
+                    result.last_s = sim
+                    if clock_pub is not None:
+                        stamp = sim_ns(sim)
+                        out = Clock()
+                        out.clock.sec, out.clock.nanosec = divmod(stamp, 10**9)
+                        clock_pub.publish(out)
+        except BagDamaged as exc:
+            result.stopped = str(exc)
+        finally:
+            end = time.monotonic() + LINGER_S  # let the last samples leave before the node goes
+            while time.monotonic() < end and not stop():
+                rclpy.spin_once(node, timeout_sec=0.05)
+            node.destroy_node()
+    return result
+
+
+def _probe_or_none(data: bytes) -> ProbeBlock | None:
+    try:
+        return decode_probe_block(data)
+    except (ValueError, struct.error, IndexError):
+        return None  # published all the same, as recorded
+
+
+# ----------------------------------------------------------------------------- CLI
+
+
+def parse_args(argv: Sequence[str]) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(prog="replay", description=__doc__.split("\n")[0])
+    parser.add_argument("bag", help="bag directory, or its .mcap / .db3 file")
+    parser.add_argument("--from", dest="start", type=float, metavar="T",
+                        help="start at sim time T (s)")
+    parser.add_argument("--to", dest="end", type=float, metavar="T", help="stop at sim time T (s)")
+    parser.add_argument("--report", metavar="FILE", help="write the timeline to FILE.json / .csv")
+    parser.add_argument("--params-file", metavar="FILE",
+                        help="the diagnostics node's parameters file (e.g. config/diagnostics.yaml)"
+                             "; default: the pipeline's default settings")
+    parser.add_argument("--publish", action="store_true",
+                        help="republish the bag's topics with their timing instead")
+    parser.add_argument("--rate", type=float, default=1.0, help="--publish speed factor")
+    parser.add_argument("--delay", type=float, default=1.0, metavar="S",
+                        help="--publish: seconds to wait for subscribers before the first message")
+    args = parser.parse_args(argv)
+    if args.report and Path(args.report).suffix not in REPORT_FORMATS:
+        parser.error(f"--report {args.report}: use a .json or .csv file name")
+    if args.rate <= 0:
+        parser.error("--rate must be positive")
+    return args
+
+
+def _publish_main(argv: list[str], args: argparse.Namespace) -> ReplayResult:
+    import signal
+
+    import rclpy
+    from rclpy.signals import SignalHandlerOptions
+
+    stop: list[int] = []
+    previous = {s: signal.signal(s, lambda n, _f: stop.append(n))
+                for s in (signal.SIGINT, signal.SIGTERM)}
+    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        return republish(args.bag, args.start, args.end, args.rate, args.delay, lambda: bool(stop))
+    finally:
+        rclpy.try_shutdown()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """0: replayed; 2: no bag, no probe data, or the bag is damaged (after what was intact)."""
+    argv = list(sys.argv if argv is None else argv)
+    if "--ros-args" in argv:
+        from rclpy.utilities import remove_ros_args
+        own = remove_ros_args(argv)[1:]
+    else:
+        own = argv[1:]
+    args = parse_args(own)
+    try:
+        if args.publish:
+            result = _publish_main(argv, args)
+            print(f"replay: published {result.blocks} probe blocks of {args.bag}", file=sys.stderr)
+        else:
+            pipeline = make_configured_pipeline(args.params_file) if args.params_file \
+                else make_pipeline()
+            result = run_offline(args.bag, pipeline, args.start, args.end)
+            print(result.text())
+            if args.report:
+                result.save(args.report)
+    except (BagError, ParamsFileError) as exc:
+        print(f"replay: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"replay: cannot write the report: {exc}", file=sys.stderr)
+        return 2
+    if result.stopped:
+        print(f"replay: {result.stopped}", file=sys.stderr)
+        return 2
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

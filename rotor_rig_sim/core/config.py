@@ -1,0 +1,320 @@
+"""Rig configuration: dataclasses, YAML loading and validation.
+
+A configuration describes one physical rig (model.md): four lumped masses, the shaft, two
+identical short oil-film bearings, the rub stators, the unbalance and the probes. Every
+error names the field, its value and the allowed range; unknown keys are errors, so a typo
+never silently falls back to a default.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+DISKS = ("disk_b", "disk_c")
+
+
+class ConfigError(ValueError):
+    """A configuration value is missing, unknown or outside its allowed range."""
+
+
+class ShortBearingWarning(UserWarning):
+    """The bearing's L/D is outside the range where short-bearing theory holds."""
+
+
+@dataclass(frozen=True)
+class BearingConfig:
+    """Both journal bearings (identical): geometry, oil and the journal-to-shell contact."""
+
+    radius_m: float
+    length_m: float
+    clearance_m: float
+    viscosity_pa_s: float
+    contact_eccentricity_ratio: float = 0.95
+    contact_stiffness_n_per_m: float = 5.0e8
+
+    @property
+    def film_coefficient_n_s(self) -> float:
+        """μ R L³ / (4 C²): the oil-film force scale σ divided by ω (N·s)."""
+        return self.viscosity_pa_s * self.radius_m * self.length_m ** 3 / (4.0 * self.clearance_m ** 2)
+
+
+@dataclass(frozen=True)
+class RubConfig:
+    """Rotor–stator rub: clearance per disk (inf = no stator there), Kc, friction, disk radius."""
+
+    clearance_m: dict[str, float]
+    stator_stiffness_n_per_m: float
+    friction: float
+    disk_radius_m: float
+
+
+@dataclass(frozen=True)
+class ProbeConfig:
+    sample_rate_hz: float = 10_000.0
+    noise_um: float = 0.0
+
+
+@dataclass(frozen=True)
+class RigConfig:
+    """One rig. Station order everywhere: A (bearing 1), B (disk 1), C (disk 2), D (bearing 2)."""
+
+    name: str
+    mass_kg: tuple[float, float, float, float]
+    damping_n_s_per_m: tuple[float, float, float, float]
+    shaft_stiffness_n_per_m: tuple[float, float, float]
+    bearing: BearingConfig
+    rub: RubConfig
+    unbalance_eccentricity_m: dict[str, float]
+    unbalance_phase_deg: dict[str, float]
+    probes: ProbeConfig = field(default_factory=ProbeConfig)
+    gravity_m_per_s2: float = 9.81
+    description: str = ""
+
+    def stiffness_matrix(self) -> np.ndarray:
+        """The 4×4 shaft stiffness matrix K of model.md (same for x and y)."""
+        k1, k2, k3 = self.shaft_stiffness_n_per_m
+        return np.array([
+            [k1, -k1, 0.0, 0.0],
+            [-k1, k1 + k2, -k2, 0.0],
+            [0.0, -k2, k2 + k3, -k3],
+            [0.0, 0.0, -k3, k3],
+        ])
+
+
+def segment_stiffness(youngs_modulus_pa: float, diameter_m: float, length_m: float, factor: float) -> float:
+    """Bending stiffness factor·E·I/l³ of a round shaft segment, I = π d⁴/64 (paper Eq. 6)."""
+    inertia = math.pi * diameter_m ** 4 / 64.0
+    return factor * youngs_modulus_pa * inertia / length_m ** 3
+
+
+# Paper Eq. 6: k1 = 3EI/l1³ (overhung to the bearing), k2 = 12EI/l2³, k3 = 3EI/l3³.
+SEGMENT_FACTORS = (3.0, 12.0, 3.0)
+
+
+class _Section:
+    """Reads one mapping of the YAML file, tracking which keys were used."""
+
+    def __init__(self, data: Any, path: str):
+        if not isinstance(data, dict):
+            raise ConfigError(f"{path}: expected a mapping, got {type(data).__name__}")
+        self.data = data
+        self.path = path
+        self.used: set[str] = set()
+
+    def _where(self, key: str) -> str:
+        return f"{self.path}.{key}" if self.path else key
+
+    def has(self, key: str) -> bool:
+        return key in self.data
+
+    def section(self, key: str) -> "_Section":
+        self.used.add(key)
+        if key not in self.data:
+            raise ConfigError(f"{self._where(key)}: missing section")
+        return _Section(self.data[key], self._where(key))
+
+    def number(self, key: str, low: float, high: float, *, default: float | None = None,
+               low_open: bool = False) -> float:
+        self.used.add(key)
+        if key not in self.data:
+            if default is None:
+                raise ConfigError(f"{self._where(key)}: missing (allowed range "
+                                  f"{'(' if low_open else '['}{low:g}, {high:g}])")
+            return default
+        return _check_number(self.data[key], self._where(key), low, high, low_open)
+
+    def numbers(self, key: str, count: int, low: float, high: float, *, low_open: bool = False) -> tuple:
+        self.used.add(key)
+        values = self.data.get(key)
+        if not isinstance(values, (list, tuple)) or len(values) != count:
+            raise ConfigError(f"{self._where(key)}: expected a list of {count} numbers, got {values!r}")
+        return tuple(_check_number(v, f"{self._where(key)}[{i}]", low, high, low_open)
+                     for i, v in enumerate(values))
+
+    def per_disk(self, key: str, low: float, high: float, *, allow_none: bool = False,
+                 low_open: bool = False) -> dict[str, float]:
+        sub = self.section(key)
+        result = {}
+        for disk in DISKS:
+            sub.used.add(disk)
+            value = sub.data.get(disk, None)
+            if value is None and allow_none:
+                result[disk] = math.inf
+                continue
+            result[disk] = _check_number(value, f"{sub.path}.{disk}", low, high, low_open)
+        sub.finish()
+        return result
+
+    def text(self, key: str, default: str = "") -> str:
+        self.used.add(key)
+        value = self.data.get(key, default)
+        if not isinstance(value, str):
+            raise ConfigError(f"{self._where(key)}: expected text, got {value!r}")
+        return value
+
+    def finish(self) -> None:
+        unknown = sorted(set(self.data) - self.used)
+        if unknown:
+            raise ConfigError(f"{self._where(unknown[0])}: unknown key (known here: "
+                              f"{', '.join(sorted(self.used))})")
+
+
+def _check_number(value: Any, where: str, low: float, high: float, low_open: bool) -> float:
+    bracket = "(" if low_open else "["
+    if isinstance(value, str):
+        # PyYAML (YAML 1.1) reads 2.1e11 without a dot or sign as text; take it as a number.
+        try:
+            value = float(value)
+        except ValueError:
+            raise ConfigError(f"{where}: expected a number, got {value!r}") from None
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise ConfigError(f"{where}: expected a number, got {value!r}")
+    value = float(value)
+    too_low = value <= low if low_open else value < low
+    if not math.isfinite(value) or too_low or value > high:
+        raise ConfigError(f"{where} = {value:g} is outside the allowed range {bracket}{low:g}, {high:g}]")
+    return value
+
+
+def config_from_dict(data: Any, source: str = "config") -> RigConfig:
+    """Build and validate a RigConfig from parsed YAML.
+
+    Raises:
+        ConfigError: a value is missing, unknown or out of range; the message names it.
+    """
+    top = _Section(data, "")
+    stations = top.section("stations")
+    masses = stations.numbers("mass_kg", 4, 0.0, 1e4, low_open=True)
+    damping = stations.numbers("damping_n_s_per_m", 4, 0.0, 1e7)
+    stations.finish()
+
+    shaft = top.section("shaft")
+    if shaft.has("stiffness_n_per_m"):
+        stiffness = shaft.numbers("stiffness_n_per_m", 3, 0.0, 1e12, low_open=True)
+    else:
+        modulus = shaft.number("youngs_modulus_pa", 1e9, 1e12)
+        shaft.used.add("segments")
+        segments = shaft.data.get("segments")
+        if not isinstance(segments, list) or len(segments) != 3:
+            raise ConfigError("shaft.segments: expected 3 segments (A–B, B–C, C–D) or "
+                              "shaft.stiffness_n_per_m")
+        stiffness = []
+        for i, (segment, factor) in enumerate(zip(segments, SEGMENT_FACTORS)):
+            seg = _Section(segment, f"shaft.segments[{i}]")
+            diameter = seg.number("diameter_m", 0.0, 1.0, low_open=True)
+            length = seg.number("length_m", 0.0, 10.0, low_open=True)
+            seg.finish()
+            stiffness.append(segment_stiffness(modulus, diameter, length, factor))
+        stiffness = tuple(stiffness)
+    shaft.finish()
+
+    brg = top.section("bearing")
+    bearing = BearingConfig(
+        radius_m=brg.number("radius_m", 0.0, 1.0, low_open=True),
+        length_m=brg.number("length_m", 0.0, 1.0, low_open=True),
+        clearance_m=brg.number("clearance_m", 0.0, 0.01, low_open=True),
+        viscosity_pa_s=brg.number("viscosity_pa_s", 0.0, 10.0, low_open=True),
+        contact_eccentricity_ratio=brg.number("contact_eccentricity_ratio", 0.5, 0.99, default=0.95),
+        contact_stiffness_n_per_m=brg.number("contact_stiffness_n_per_m", 1e5, 1e11, default=5e8),
+    )
+    brg.finish()
+    slenderness = bearing.length_m / (2.0 * bearing.radius_m)
+    if slenderness > 0.5:
+        warnings.warn(f"{source}: bearing L/D = {slenderness:.2f} > 0.5: short-bearing theory "
+                      "overestimates the film force there", ShortBearingWarning, stacklevel=2)
+
+    rub_section = top.section("rub")
+    rub = RubConfig(
+        clearance_m=rub_section.per_disk("clearance_m", 0.0, 0.1, allow_none=True, low_open=True),
+        stator_stiffness_n_per_m=rub_section.number("stator_stiffness_n_per_m", 0.0, 1e10),
+        friction=rub_section.number("friction", 0.0, 1.0),
+        disk_radius_m=rub_section.number("disk_radius_m", 0.0, 5.0, low_open=True),
+    )
+    rub_section.finish()
+
+    unb = top.section("unbalance")
+    eccentricity = unb.per_disk("eccentricity_m", 0.0, 0.01)
+    phase = unb.per_disk("phase_deg", -360.0, 360.0)
+    unb.finish()
+
+    probes = ProbeConfig()
+    if top.has("probes"):
+        prb = top.section("probes")
+        probes = ProbeConfig(
+            sample_rate_hz=prb.number("sample_rate_hz", 100.0, 1e6, default=10_000.0),
+            noise_um=prb.number("noise_um", 0.0, 100.0, default=0.0),
+        )
+        prb.finish()
+
+    config = RigConfig(
+        name=top.text("name") or "rig",
+        description=top.text("description"),
+        mass_kg=masses,
+        damping_n_s_per_m=damping,
+        shaft_stiffness_n_per_m=stiffness,
+        bearing=bearing,
+        rub=rub,
+        unbalance_eccentricity_m=eccentricity,
+        unbalance_phase_deg=phase,
+        probes=probes,
+        gravity_m_per_s2=top.number("gravity_m_per_s2", 0.0, 100.0, default=9.81),
+    )
+    top.finish()
+    return config
+
+
+CONFIG_DIR = Path(__file__).resolve().parents[2] / "config"
+
+
+def resolve_config_path(name_or_path: str) -> Path:
+    """A config path as given, or a file of that name in the package's config directory.
+
+    On a ROS install the shipped files live in share/rotor_monitoring/config; in a checkout
+    beside the sources.
+    """
+    path = Path(name_or_path).expanduser()
+    if path.is_file():
+        return path
+    searched = [CONFIG_DIR]
+    try:
+        from ament_index_python.packages import get_package_share_directory  # noqa: PLC0415
+        searched.append(Path(get_package_share_directory("rotor_monitoring")) / "config")
+    except (ImportError, LookupError, OSError, ValueError):
+        pass
+    for directory in searched:
+        for candidate in (directory / path, directory / path.name):
+            if candidate.is_file():
+                return candidate
+    raise ConfigError(f"config file {name_or_path!r} not found (looked in the working "
+                      f"directory and {', '.join(str(d) for d in searched)})")
+
+
+def read_yaml(path: Path, error: type[ConfigError] = ConfigError) -> Any:
+    """Parse a YAML file; an unreadable file or bad YAML raises `error` naming the file."""
+    try:
+        return yaml.safe_load(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError) as cause:
+        raise error(f"{path}: cannot be read ({cause})") from None
+    except yaml.YAMLError as cause:
+        raise error(f"{path}: not valid YAML ({' '.join(str(cause).split())})") from None
+
+
+def load_config(name_or_path: str | Path) -> RigConfig:
+    """Load and validate a rig configuration YAML file.
+
+    Raises:
+        ConfigError: the file is missing, not YAML, or has an invalid value.
+    """
+    path = resolve_config_path(str(name_or_path))
+    data = read_yaml(path)
+    try:
+        return config_from_dict(data, str(path))
+    except ConfigError as error:
+        raise ConfigError(f"{path}: {error}") from None

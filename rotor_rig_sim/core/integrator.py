@@ -1,0 +1,375 @@
+"""Compiled time integration of the rig model.
+
+Three steppers over the one right-hand side `model.rhs`:
+
+- `integrate_samples`: Dormand–Prince 5(4) with step-size control and 4th-order dense
+  output, sampling the state on a fixed grid (the probe sample rate). Steps are as long as
+  accuracy allows — longer than a sample where the motion is smooth, much shorter at rub
+  impacts and journal-to-shell contact.
+- `integrate_samples_stiff`: the linearly implicit Rosenbrock-W method ROS34PW2 with the
+  same interface, for when a journal orbits near the shell and the squeeze film makes the
+  equations stiff (explicit steps would then be limited by stability, not accuracy).
+  The simulator picks whichever is cheaper, block by block.
+- `rk4_step`: classical fixed-step RK4, used by the sweeps with a whole number of steps
+  per revolution at constant speed, as in the paper (nondimensional step 2π/steps).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, THETA, acceleration_jacobian, rhs, speed_at
+
+# Dormand–Prince 5(4) tableau (Dormand & Prince 1980; dense output of Hairer, Nørsett & Wanner).
+A21 = 1.0 / 5.0
+A31, A32 = 3.0 / 40.0, 9.0 / 40.0
+A41, A42, A43 = 44.0 / 45.0, -56.0 / 15.0, 32.0 / 9.0
+A51, A52, A53, A54 = 19372.0 / 6561.0, -25360.0 / 2187.0, 64448.0 / 6561.0, -212.0 / 729.0
+A61, A62, A63, A64, A65 = 9017.0 / 3168.0, -355.0 / 33.0, 46732.0 / 5247.0, 49.0 / 176.0, -5103.0 / 18656.0
+B1, B3, B4, B5, B6 = 35.0 / 384.0, 500.0 / 1113.0, 125.0 / 192.0, -2187.0 / 6784.0, 11.0 / 84.0
+E1, E3, E4, E5, E6, E7 = (71.0 / 57600.0, -71.0 / 16695.0, 71.0 / 1920.0, -17253.0 / 339200.0,
+                          22.0 / 525.0, -1.0 / 40.0)
+D1, D3, D4, D5, D6, D7 = (-12715105075.0 / 11282082432.0, 87487479700.0 / 32700410799.0,
+                          -10690763975.0 / 1880347072.0, 701980252875.0 / 199316789632.0,
+                          -1453857185.0 / 822651844.0, 69997945.0 / 29380423.0)
+
+MIN_STEP_S = 1e-10
+VELOCITY_SCALE_MIN_RAD_S = 50.0
+
+STAT_STEPS = 0
+STAT_REJECTED = 1
+STAT_FORCED = 2  # steps accepted at the minimum step size without meeting the tolerance
+
+
+@njit(cache=True, error_model="numpy")
+def _error_norm(y0: np.ndarray, y1: np.ndarray, err: np.ndarray, clearance: float, omega: float,
+                tolerance: float) -> float:
+    """RMS of the local error scaled by tolerance·(C + |x|) for positions, ·C·ω for velocities."""
+    velocity_scale = clearance * max(omega, VELOCITY_SCALE_MIN_RAD_S)
+    total = 0.0
+    for i in range(16):
+        base = clearance if i < 8 else velocity_scale
+        scale = tolerance * (base + max(abs(y0[i]), abs(y1[i])))
+        total += (err[i] / scale) ** 2
+    total += (err[THETA] / (tolerance * 1.0)) ** 2
+    return math.sqrt(total / 17.0)
+
+
+@njit(cache=True, error_model="numpy")
+def _sample_at_step(out: np.ndarray, state: np.ndarray, t0: float, sample_dt: float,
+                    n_samples: int, next_sample: int, t: float) -> int:
+    """Write `state` into every sample slot that falls exactly at time t; the next slot."""
+    while next_sample < n_samples and t0 + next_sample * sample_dt <= t + 1e-15:
+        out[next_sample, :] = state
+        next_sample += 1
+    return next_sample
+
+
+@njit(cache=True, error_model="numpy")
+def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples: int,
+                      p: np.ndarray, h: float, tolerance: float, max_step: float,
+                      out: np.ndarray, stats: np.ndarray, max_steps: int = -1) -> float:
+    """Integrate from t0, writing the state at t0 + k·sample_dt, k = 0 … n_samples−1, into out.
+
+    On return `state` holds the state at t0 + n_samples·sample_dt (the first sample of the
+    next block). The step size h carries over between calls; the next one is returned.
+    `stats` accumulates step counts (STAT_* slots). With max_steps ≥ 0 the call gives up
+    after that many accepted steps and returns −1 (state and out are then partial).
+    """
+    n = N_STATE
+    k1 = np.empty(n); k2 = np.empty(n); k3 = np.empty(n); k4 = np.empty(n)
+    k5 = np.empty(n); k6 = np.empty(n); k7 = np.empty(n)
+    y1 = np.empty(n); tmp = np.empty(n); err = np.empty(n)
+    clearance = p[P_CLEARANCE]
+    t = t0
+    t_end = t0 + n_samples * sample_dt
+    next_sample = 0
+    taken = 0
+    rhs(t, state, p, k1)
+    while True:
+        next_sample = _sample_at_step(out, state, t0, sample_dt, n_samples, next_sample, t)
+        if t >= t_end - 1e-15:
+            break
+        h = min(h, max_step, t_end - t)
+        while True:
+            for i in range(n):
+                tmp[i] = state[i] + h * A21 * k1[i]
+            rhs(t + 0.2 * h, tmp, p, k2)
+            for i in range(n):
+                tmp[i] = state[i] + h * (A31 * k1[i] + A32 * k2[i])
+            rhs(t + 0.3 * h, tmp, p, k3)
+            for i in range(n):
+                tmp[i] = state[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i])
+            rhs(t + 0.8 * h, tmp, p, k4)
+            for i in range(n):
+                tmp[i] = state[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i])
+            rhs(t + (8.0 / 9.0) * h, tmp, p, k5)
+            for i in range(n):
+                tmp[i] = state[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i]
+                                         + A65 * k5[i])
+            rhs(t + h, tmp, p, k6)
+            finite = True
+            for i in range(n):
+                y1[i] = state[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i])
+                if not math.isfinite(y1[i]):
+                    finite = False
+            if finite:
+                rhs(t + h, y1, p, k7)
+                for i in range(n):
+                    err[i] = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i]
+                                  + E7 * k7[i])
+                omega, _ = speed_at(t, p)
+                error = _error_norm(state, y1, err, clearance, omega, tolerance)
+            else:
+                error = math.inf
+            if error <= 1.0 or (h <= MIN_STEP_S and finite):
+                if error > 1.0:
+                    stats[STAT_FORCED] += 1
+                break
+            stats[STAT_REJECTED] += 1
+            if not finite and h <= MIN_STEP_S:
+                raise FloatingPointError("non-finite state at the minimum step size")
+            if finite:
+                h = max(MIN_STEP_S, h * max(0.1, 0.9 * error ** -0.2))
+            else:
+                h = max(MIN_STEP_S, 0.1 * h)
+        # Dense output for the samples inside (t, t + h].
+        t_new = t + h
+        while next_sample < n_samples and t0 + next_sample * sample_dt <= t_new + 1e-15:
+            theta = (t0 + next_sample * sample_dt - t) / h
+            theta1 = 1.0 - theta
+            for i in range(n):
+                ydiff = y1[i] - state[i]
+                bspl = h * k1[i] - ydiff
+                r5 = h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i])
+                out[next_sample, i] = state[i] + theta * (ydiff + theta1 * (
+                    bspl + theta * (ydiff - h * k7[i] - bspl + theta1 * r5)))
+            next_sample += 1
+        t = t_new
+        for i in range(n):
+            state[i] = y1[i]
+            k1[i] = k7[i]
+        stats[STAT_STEPS] += 1
+        taken += 1
+        if error > 0.0:
+            h = h * min(5.0, max(0.2, 0.9 * error ** -0.2))
+        else:
+            h = h * 5.0
+        if max_steps >= 0 and taken >= max_steps and t < t_end - 1e-15:
+            return -1.0
+    return h
+
+
+@njit(cache=True, error_model="numpy")
+def rk4_step(t: float, state: np.ndarray, h: float, p: np.ndarray, k1: np.ndarray, k2: np.ndarray,
+             k3: np.ndarray, k4: np.ndarray, tmp: np.ndarray) -> None:
+    """One classical RK4 step of length h, in place."""
+    n = state.shape[0]
+    rhs(t, state, p, k1)
+    for i in range(n):
+        tmp[i] = state[i] + 0.5 * h * k1[i]
+    rhs(t + 0.5 * h, tmp, p, k2)
+    for i in range(n):
+        tmp[i] = state[i] + 0.5 * h * k2[i]
+    rhs(t + 0.5 * h, tmp, p, k3)
+    for i in range(n):
+        tmp[i] = state[i] + h * k3[i]
+    rhs(t + h, tmp, p, k4)
+    for i in range(n):
+        state[i] += h * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) / 6.0
+
+
+# ROS34PW2 (Rang & Angermann 2005): a 4-stage, order-3 L-stable Rosenbrock-W method with an
+# embedded order-2 solution. A W-method keeps its order with an approximate Jacobian.
+RW_GAMMA = 0.43586652150845900
+RW_A21 = 0.87173304301691801
+RW_A31, RW_A32 = 0.84457060015369423, -0.11299064236484185
+RW_G21 = -0.87173304301691801
+RW_G31, RW_G32 = -0.90338057013044082, 0.054180672388095326
+RW_G41, RW_G42, RW_G43 = 0.24212380706095346, -1.2232505839045147, 0.54526025533510214
+RW_B = (0.24212380706095346, -1.2232505839045147, 1.5452602553351020, 0.43586652150845900)
+RW_E = (0.24212380706095346 - 0.37810903145819369, -1.2232505839045147 + 0.096042292212423178,
+        1.5452602553351020 - 0.5, 0.43586652150845900 - 0.21793326075422950)
+RW_C2 = RW_A21
+RW_C3 = RW_A31 + RW_A32
+
+
+@njit(cache=True, error_model="numpy")
+def _lu_factor(m: np.ndarray, pivot: np.ndarray) -> None:
+    """In-place LU factorisation with partial pivoting of a small dense matrix."""
+    n = m.shape[0]
+    for col in range(n):
+        best = col
+        for row in range(col + 1, n):
+            if abs(m[row, col]) > abs(m[best, col]):
+                best = row
+        pivot[col] = best
+        if best != col:
+            for k in range(n):
+                m[col, k], m[best, k] = m[best, k], m[col, k]
+        inv = 1.0 / m[col, col]
+        for row in range(col + 1, n):
+            m[row, col] *= inv
+            factor = m[row, col]
+            for k in range(col + 1, n):
+                m[row, k] -= factor * m[col, k]
+
+
+@njit(cache=True, error_model="numpy")
+def _lu_solve(m: np.ndarray, pivot: np.ndarray, b: np.ndarray) -> None:
+    """Solve m x = b in place, m from _lu_factor."""
+    n = m.shape[0]
+    for i in range(n):
+        j = pivot[i]
+        if j != i:
+            b[i], b[j] = b[j], b[i]
+    for i in range(n):
+        for k in range(i):
+            b[i] -= m[i, k] * b[k]
+    for i in range(n - 1, -1, -1):
+        for k in range(i + 1, n):
+            b[i] -= m[i, k] * b[k]
+        b[i] /= m[i, i]
+
+
+@njit(cache=True, error_model="numpy")
+def _stage_solve(lu: np.ndarray, pivot: np.ndarray, d_pos: np.ndarray, hg: float, r: np.ndarray,
+                 k: np.ndarray, tmp8: np.ndarray) -> None:
+    """k = (I − hγJ)⁻¹ r for J = [[0, I], [A, B]] via the 8×8 Schur complement."""
+    for i in range(8):
+        acc = r[8 + i]
+        for j in range(8):
+            acc += hg * d_pos[i, j] * r[j]
+        tmp8[i] = acc
+    _lu_solve(lu, pivot, tmp8)
+    for i in range(8):
+        k[8 + i] = tmp8[i]
+        k[i] = r[i] + hg * tmp8[i]
+    k[THETA] = r[THETA]
+
+
+@njit(cache=True, error_model="numpy")
+def _jacobian_times(d_pos: np.ndarray, d_vel: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
+    """out = J v for J = [[0, I], [A, B]] (θ row zero)."""
+    for i in range(8):
+        out[i] = v[8 + i]
+        acc = 0.0
+        for j in range(8):
+            acc += d_pos[i, j] * v[j] + d_vel[i, j] * v[8 + j]
+        out[8 + i] = acc
+    out[THETA] = 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_samples: int,
+                            p: np.ndarray, h: float, tolerance: float, max_step: float,
+                            out: np.ndarray, stats: np.ndarray, max_steps: int = -1) -> float:
+    """As `integrate_samples`, with the linearly implicit ROS34PW2 method.
+
+    The squeeze film at a journal near the shell is a very stiff damper on a light mass;
+    explicit steps must then be tiny for stability alone. This method treats the film's
+    (and the rub's) linearisation implicitly, so steps follow accuracy. Samples between
+    steps come from cubic Hermite interpolation (3rd order, like the method).
+    """
+    n = N_STATE
+    f0 = np.empty(n); f1 = np.empty(n); fs = np.empty(n)
+    k1 = np.empty(n); k2 = np.empty(n); k3 = np.empty(n); k4 = np.empty(n)
+    y1 = np.empty(n); ys = np.empty(n); r = np.empty(n); jv = np.empty(n); g = np.empty(n)
+    err = np.empty(n); tmp8 = np.empty(8)
+    d_pos = np.empty((8, 8)); d_vel = np.empty((8, 8)); lu = np.empty((8, 8))
+    pivot = np.empty(8, dtype=np.int64)
+    clearance = p[P_CLEARANCE]
+    t = t0
+    t_end = t0 + n_samples * sample_dt
+    next_sample = 0
+    taken = 0
+    rhs(t, state, p, f0)
+    while True:
+        next_sample = _sample_at_step(out, state, t0, sample_dt, n_samples, next_sample, t)
+        if t >= t_end - 1e-15:
+            break
+        h = min(h, max_step, t_end - t)
+        acceleration_jacobian(t, state, p, d_pos, d_vel)
+        while True:
+            hg = h * RW_GAMMA
+            for i in range(8):
+                for j in range(8):
+                    lu[i, j] = -hg * d_vel[i, j] - hg * hg * d_pos[i, j]
+                lu[i, i] += 1.0
+            _lu_factor(lu, pivot)
+            # Stage 1
+            for i in range(n):
+                r[i] = h * f0[i]
+            _stage_solve(lu, pivot, d_pos, hg, r, k1, tmp8)
+            # Stage 2
+            for i in range(n):
+                ys[i] = state[i] + RW_A21 * k1[i]
+                g[i] = RW_G21 * k1[i]
+            rhs(t + RW_C2 * h, ys, p, fs)
+            _jacobian_times(d_pos, d_vel, g, jv)
+            for i in range(n):
+                r[i] = h * (fs[i] + jv[i])
+            _stage_solve(lu, pivot, d_pos, hg, r, k2, tmp8)
+            # Stage 3
+            for i in range(n):
+                ys[i] = state[i] + RW_A31 * k1[i] + RW_A32 * k2[i]
+                g[i] = RW_G31 * k1[i] + RW_G32 * k2[i]
+            rhs(t + RW_C3 * h, ys, p, fs)
+            _jacobian_times(d_pos, d_vel, g, jv)
+            for i in range(n):
+                r[i] = h * (fs[i] + jv[i])
+            _stage_solve(lu, pivot, d_pos, hg, r, k3, tmp8)
+            # Stage 4 (α43 = 1: evaluated at y + k3, t + h)
+            for i in range(n):
+                ys[i] = state[i] + k3[i]
+                g[i] = RW_G41 * k1[i] + RW_G42 * k2[i] + RW_G43 * k3[i]
+            rhs(t + h, ys, p, fs)
+            _jacobian_times(d_pos, d_vel, g, jv)
+            for i in range(n):
+                r[i] = h * (fs[i] + jv[i])
+            _stage_solve(lu, pivot, d_pos, hg, r, k4, tmp8)
+            finite = True
+            for i in range(n):
+                y1[i] = state[i] + RW_B[0] * k1[i] + RW_B[1] * k2[i] + RW_B[2] * k3[i] + RW_B[3] * k4[i]
+                err[i] = RW_E[0] * k1[i] + RW_E[1] * k2[i] + RW_E[2] * k3[i] + RW_E[3] * k4[i]
+                if not math.isfinite(y1[i]):
+                    finite = False
+            if finite:
+                omega, _ = speed_at(t, p)
+                error = _error_norm(state, y1, err, clearance, omega, tolerance)
+            else:
+                error = math.inf
+            if error <= 1.0 or (h <= MIN_STEP_S and finite):
+                if error > 1.0:
+                    stats[STAT_FORCED] += 1
+                break
+            stats[STAT_REJECTED] += 1
+            if not finite and h <= MIN_STEP_S:
+                raise FloatingPointError("non-finite state at the minimum step size")
+            h = max(MIN_STEP_S, h * (max(0.1, 0.9 * error ** (-1.0 / 3.0)) if finite else 0.1))
+        t_new = t + h
+        rhs(t_new, y1, p, f1)
+        while next_sample < n_samples and t0 + next_sample * sample_dt <= t_new + 1e-15:
+            s = (t0 + next_sample * sample_dt - t) / h
+            s2 = s * s
+            s3 = s2 * s
+            h00 = 2.0 * s3 - 3.0 * s2 + 1.0
+            h10 = s3 - 2.0 * s2 + s
+            h01 = -2.0 * s3 + 3.0 * s2
+            h11 = s3 - s2
+            for i in range(n):
+                out[next_sample, i] = h00 * state[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i]
+            next_sample += 1
+        t = t_new
+        for i in range(n):
+            state[i] = y1[i]
+            f0[i] = f1[i]
+        stats[STAT_STEPS] += 1
+        taken += 1
+        h = h * (min(4.0, max(0.2, 0.9 * error ** (-1.0 / 3.0))) if error > 0.0 else 4.0)
+        if max_steps >= 0 and taken >= max_steps and t < t_end - 1e-15:
+            return -1.0
+    return h

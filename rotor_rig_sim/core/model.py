@@ -1,0 +1,196 @@
+"""The 8-DOF equations of motion (model.md, paper Eq. 5) as one compiled right-hand side.
+
+State vector (17 values, SI): X_A..X_D, Y_A..Y_D (m), their velocities (m/s), and the
+shaft angle θ (rad). Speed is not a state: it follows a ramp profile held in the parameter
+vector, so a live speed change never resets the rotor.
+
+The parameter vector is a flat float64 array (numba-friendly); `build_parameters` fills
+it from a RigConfig and the live values, and the index constants below name its slots.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from rotor_rig_sim.core.config import RigConfig
+from rotor_rig_sim.core.forces import oil_film_force, rub_force, unbalance_force
+
+N_STATE = 17
+THETA = 16
+
+P_MASS = 0            # 4 masses, kg
+P_DAMP = 4            # 4 dampers, N s/m
+P_K = 8               # 4×4 shaft stiffness, row-major, N/m
+P_FILM = 24           # μ R L³ / (4 C²), N s
+P_CLEARANCE = 25      # bearing radial clearance C, m
+P_CONTACT_RATIO = 26  # eccentricity ratio where journal-to-shell contact starts
+P_CONTACT_K = 27      # journal-to-shell contact stiffness, N/m
+P_RUB_DELTA_B = 28    # rub clearance at disk B, m (inf: no stator)
+P_RUB_DELTA_C = 29    # rub clearance at disk C, m
+P_RUB_K = 30          # stator stiffness Kc, N/m
+P_RUB_F = 31          # Coulomb friction coefficient
+P_MB_B = 32           # m2 b2, kg m
+P_MB_C = 33           # m3 b3, kg m
+P_PHASE_B = 34        # unbalance phase of disk B, rad
+P_PHASE_C = 35        # unbalance phase of disk C, rad
+P_GRAVITY = 36        # m/s²
+P_OMEGA_START = 37    # speed at the start of the current ramp, rad/s
+P_T_START = 38        # time the ramp started, s
+P_OMEGA_TARGET = 39   # target speed, rad/s
+P_RAMP = 40           # ramp rate magnitude, rad/s² (inf: step)
+P_DISK_RADIUS = 41    # disk radius at the rub contact, m
+N_PARAMS = 42
+
+
+def build_parameters(config: RigConfig, *, disk1_eccentricity_m: float, disk2_eccentricity_m: float,
+                     stator_stiffness_n_per_m: float, rub_clearance_m: float | None,
+                     rub_friction: float, omega_rad_s: float) -> np.ndarray:
+    """The parameter vector for a configuration and the live values, at constant speed.
+
+    `rub_clearance_m` replaces the clearance of every disk that has a stator (None keeps
+    the configured per-disk clearances).
+    """
+    p = np.zeros(N_PARAMS)
+    p[P_MASS:P_MASS + 4] = config.mass_kg
+    p[P_DAMP:P_DAMP + 4] = config.damping_n_s_per_m
+    p[P_K:P_K + 16] = config.stiffness_matrix().ravel()
+    p[P_FILM] = config.bearing.film_coefficient_n_s
+    p[P_CLEARANCE] = config.bearing.clearance_m
+    p[P_CONTACT_RATIO] = config.bearing.contact_eccentricity_ratio
+    p[P_CONTACT_K] = config.bearing.contact_stiffness_n_per_m
+    for slot, disk in ((P_RUB_DELTA_B, "disk_b"), (P_RUB_DELTA_C, "disk_c")):
+        configured = config.rub.clearance_m[disk]
+        p[slot] = configured if rub_clearance_m is None or math.isinf(configured) else rub_clearance_m
+    p[P_RUB_K] = stator_stiffness_n_per_m
+    p[P_RUB_F] = rub_friction
+    p[P_MB_B] = config.mass_kg[1] * disk1_eccentricity_m
+    p[P_MB_C] = config.mass_kg[2] * disk2_eccentricity_m
+    p[P_PHASE_B] = math.radians(config.unbalance_phase_deg["disk_b"])
+    p[P_PHASE_C] = math.radians(config.unbalance_phase_deg["disk_c"])
+    p[P_GRAVITY] = config.gravity_m_per_s2
+    p[P_DISK_RADIUS] = config.rub.disk_radius_m
+    set_speed_profile(p, omega_rad_s, 0.0, omega_rad_s, math.inf)
+    return p
+
+
+def set_speed_profile(p: np.ndarray, omega_start: float, t_start: float, omega_target: float,
+                      ramp_rad_s2: float) -> None:
+    """Make speed run from `omega_start` at `t_start` towards the target at the ramp rate."""
+    p[P_OMEGA_START] = omega_start
+    p[P_T_START] = t_start
+    p[P_OMEGA_TARGET] = omega_target
+    p[P_RAMP] = ramp_rad_s2 if ramp_rad_s2 > 0.0 else math.inf
+
+
+@njit(cache=True, error_model="numpy")
+def speed_at(t: float, p: np.ndarray) -> tuple[float, float]:
+    """Shaft speed ω (rad/s) and acceleration ω̇ (rad/s²) at time t."""
+    w0 = p[P_OMEGA_START]
+    target = p[P_OMEGA_TARGET]
+    rate = p[P_RAMP]
+    if w0 == target or math.isinf(rate):
+        return target, 0.0
+    elapsed = t - p[P_T_START]
+    if target > w0:
+        w = w0 + rate * elapsed
+        if w >= target:
+            return target, 0.0
+        return w, rate
+    w = w0 - rate * elapsed
+    if w <= target:
+        return target, 0.0
+    return w, -rate
+
+
+@njit(cache=True, error_model="numpy")
+def _station_acceleration(s: np.ndarray, p: np.ndarray, i: int, fx: float, fy: float,
+                          ds: np.ndarray) -> None:
+    """Newton's law for station i given its external force (fx, fy): fills ds."""
+    kx = 0.0
+    ky = 0.0
+    for j in range(4):
+        kij = p[P_K + 4 * i + j]
+        kx += kij * s[j]
+        ky += kij * s[4 + j]
+    mass = p[P_MASS + i]
+    c = p[P_DAMP + i]
+    ds[i] = s[8 + i]
+    ds[4 + i] = s[12 + i]
+    ds[8 + i] = (fx - c * s[8 + i] - kx) / mass
+    ds[12 + i] = (fy - mass * p[P_GRAVITY] - c * s[12 + i] - ky) / mass
+
+
+@njit(cache=True, error_model="numpy")
+def station_force(i: int, x: float, y: float, vx: float, vy: float, omega: float,
+                  p: np.ndarray) -> tuple[float, float]:
+    """The state-dependent nonlinear force on station i: oil film at A/D, rub at B/C (N)."""
+    if i == 0 or i == 3:
+        fx, fy, _ = oil_film_force(x, y, vx, vy, omega, p[P_FILM], p[P_CLEARANCE],
+                                   p[P_CONTACT_RATIO], p[P_CONTACT_K])
+        return fx, fy
+    offset = i - 1
+    return rub_force(x, y, vx, vy, omega, p[P_RUB_DELTA_B + offset], p[P_RUB_K], p[P_RUB_F],
+                     p[P_DISK_RADIUS])
+
+
+@njit(cache=True, error_model="numpy")
+def rhs(t: float, s: np.ndarray, p: np.ndarray, ds: np.ndarray) -> None:
+    """ds = d(state)/dt for state s at time t (model.md, dimensional form)."""
+    omega, omega_dot = speed_at(t, p)
+    theta = s[THETA]
+    for i in range(4):
+        fx, fy = station_force(i, s[i], s[4 + i], s[8 + i], s[12 + i], omega, p)
+        if i == 1 or i == 2:   # disks: unbalance
+            offset = i - 1
+            ux, uy = unbalance_force(p[P_MB_B + offset], theta + p[P_PHASE_B + offset], omega, omega_dot)
+            fx += ux
+            fy += uy
+        _station_acceleration(s, p, i, fx, fy, ds)
+    ds[THETA] = omega
+
+
+@njit(cache=True, error_model="numpy")
+def acceleration_jacobian(t: float, s: np.ndarray, p: np.ndarray, d_pos: np.ndarray,
+                          d_vel: np.ndarray) -> None:
+    """∂(accelerations)/∂(positions) and ∂/∂(velocities), both 8×8, at state s.
+
+    The shaft and damper parts are exact; the station forces are differentiated by central
+    differences (each depends only on its own station's position and velocity). The
+    unbalance's dependence on θ is left out: a W-method tolerates an approximate Jacobian.
+    """
+    omega, _ = speed_at(t, p)
+    d_pos[:, :] = 0.0
+    d_vel[:, :] = 0.0
+    clearance = p[P_CLEARANCE]
+    for i in range(4):
+        inv_m = 1.0 / p[P_MASS + i]
+        for j in range(4):
+            d_pos[i, j] = -p[P_K + 4 * i + j] * inv_m
+            d_pos[4 + i, 4 + j] = -p[P_K + 4 * i + j] * inv_m
+        d_vel[i, i] = -p[P_DAMP + i] * inv_m
+        d_vel[4 + i, 4 + i] = -p[P_DAMP + i] * inv_m
+        x, y, vx, vy = s[i], s[4 + i], s[8 + i], s[12 + i]
+        if (i == 1 or i == 2) and math.hypot(x, y) < 0.98 * p[P_RUB_DELTA_B + i - 1]:
+            continue   # a disk clear of its stator: no force to differentiate
+        dx = 1e-7 * clearance
+        dv = 1e-7 * clearance * max(omega, 50.0)
+        for k in range(4):
+            step = dx if k < 2 else dv
+            e0 = step if k == 0 else 0.0
+            e1 = step if k == 1 else 0.0
+            e2 = step if k == 2 else 0.0
+            e3 = step if k == 3 else 0.0
+            fxp, fyp = station_force(i, x + e0, y + e1, vx + e2, vy + e3, omega, p)
+            fxm, fym = station_force(i, x - e0, y - e1, vx - e2, vy - e3, omega, p)
+            gx = (fxp - fxm) / (2.0 * step) * inv_m
+            gy = (fyp - fym) / (2.0 * step) * inv_m
+            column = i if k % 2 == 0 else 4 + i
+            if k < 2:
+                d_pos[i, column] += gx
+                d_pos[4 + i, column] += gy
+            else:
+                d_vel[i, column] += gx
+                d_vel[4 + i, column] += gy

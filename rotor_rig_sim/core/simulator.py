@@ -1,0 +1,347 @@
+"""The simulated rig: live parameters, block-by-block integration, probes and ground truth.
+
+`RigSimulator` is what the `rig_sim` node, the demo and the fault matrix drive. It holds
+the rotor's state between blocks, so any live parameter change (speed, eccentricity, stator
+stiffness, clearance …) acts on the next integration step without resetting the rotor.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields, replace
+
+import numpy as np
+
+from rotor_rig_sim.core.config import RigConfig
+from rotor_rig_sim.core.integrator import STAT_FORCED, STAT_REJECTED, STAT_STEPS, integrate_samples, integrate_samples_stiff
+from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, P_CONTACT_RATIO, P_RUB_DELTA_B, THETA, build_parameters, \
+    set_speed_profile, speed_at
+from rotor_diagnostics.core.stream import ProbeBlock
+
+RPM_TO_RAD_S = math.pi / 30.0
+TWO_PI = 2.0 * math.pi
+DEFAULT_TOLERANCE = 3e-7
+MAX_STEP_S = 1e-3
+
+# The two integrators and the relative cost of one of their steps (measured: DP5 is six
+# right-hand sides; ROS34PW2 four plus a Jacobian and an 8×8 LU).
+INTEGRATORS = (integrate_samples, integrate_samples_stiff)
+STEP_COST = (1.0, 2.4)
+# Every this many blocks — and at once when a block costs 4× the one after the last
+# decision — the other integrator tries the block on a budget of 80 % of the current one's
+# cost; it takes over if it finishes within it. Decisions use step counts only, so runs
+# stay deterministic.
+PROBE_EVERY_BLOCKS = 25
+PROBE_MIN_STEPS = 40
+PROBE_COST_JUMP = 4.0
+
+
+class ParameterError(ValueError):
+    """A live parameter value was rejected; the message names the limit."""
+
+
+@dataclass(frozen=True)
+class Limit:
+    """Allowed closed range [low, high] of a live parameter, with its unit and meaning."""
+
+    low: float
+    high: float
+    unit: str
+    description: str
+
+
+LIMITS: dict[str, Limit] = {
+    "speed_rpm": Limit(0.0, 20_000.0, "r/min", "target shaft speed"),
+    "speed_ramp_rpm_per_s": Limit(0.0, 10_000.0, "r/min/s",
+                                  "how fast the speed moves to its target (0 = step)"),
+    "disk1_eccentricity": Limit(0.0, 2e-3, "m", "mass eccentricity b2 of disk 1 (station B)"),
+    "disk2_eccentricity": Limit(0.0, 2e-3, "m", "mass eccentricity b3 of disk 2 (station C)"),
+    "stator_stiffness": Limit(0.0, 1e9, "N/m", "stiffness Kc of the rub-impact stator"),
+    "rub_clearance": Limit(1e-6, 0.1, "m", "rotor-stator clearance at the rubbing disk(s)"),
+    "rub_friction": Limit(0.0, 1.0, "-", "Coulomb friction coefficient rotor-stator"),
+    "probe_noise_um": Limit(0.0, 100.0, "um", "standard deviation of the probe noise"),
+}
+
+
+@dataclass(frozen=True)
+class LiveParameters:
+    """The parameters a user may change while the rig runs (interfaces.md)."""
+
+    speed_rpm: float
+    speed_ramp_rpm_per_s: float
+    disk1_eccentricity: float
+    disk2_eccentricity: float
+    stator_stiffness: float
+    rub_clearance: float
+    rub_friction: float
+    probe_noise_um: float
+
+    @classmethod
+    def from_config(cls, config: RigConfig, speed_rpm: float = 0.0,
+                    speed_ramp_rpm_per_s: float = 0.0) -> "LiveParameters":
+        finite = [c for c in config.rub.clearance_m.values() if math.isfinite(c)]
+        return cls(
+            speed_rpm=speed_rpm,
+            speed_ramp_rpm_per_s=speed_ramp_rpm_per_s,
+            disk1_eccentricity=config.unbalance_eccentricity_m["disk_b"],
+            disk2_eccentricity=config.unbalance_eccentricity_m["disk_c"],
+            stator_stiffness=config.rub.stator_stiffness_n_per_m,
+            rub_clearance=min(finite) if finite else LIMITS["rub_clearance"].high,
+            rub_friction=config.rub.friction,
+            probe_noise_um=config.probes.noise_um,
+        )
+
+
+def validate_change(current: LiveParameters, changes: dict[str, object]) -> LiveParameters:
+    """The parameters after `changes`, or ParameterError naming the first bad value and its limit."""
+    known = {f.name for f in fields(LiveParameters)}
+    clean: dict[str, float] = {}
+    for name, value in changes.items():
+        if name not in known:
+            raise ParameterError(f"unknown parameter {name!r} (known: {', '.join(sorted(known))})")
+        limit = LIMITS[name]
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ParameterError(f"{name} must be a number in {limit.unit}, got {type(value).__name__}")
+        value = float(value)
+        if not math.isfinite(value):
+            raise ParameterError(f"{name} must be finite, got {value}")
+        if not limit.low <= value <= limit.high:
+            raise ParameterError(f"{name} = {value:g} {limit.unit} is outside "
+                                 f"[{limit.low:g}, {limit.high:g}] {limit.unit}")
+        clean[name] = value
+    return replace(current, **clean)
+
+
+@dataclass(frozen=True)
+class RigState:
+    """Ground truth over one block (what `rotor/rig_state` publishes)."""
+
+    time_s: float
+    speed_rpm: float
+    journal_eccentricity_a: float      # at the end of the block, ratio to C
+    journal_eccentricity_d: float
+    journal_eccentricity_max: float    # largest over the block, either journal
+    disk_b_radius_um: float            # largest over the block
+    disk_c_radius_um: float
+    rub_contact_b: bool                # any sample in contact during the block
+    rub_contact_c: bool
+    rub_contact_fraction: float        # fraction of the block's samples with rub at either disk
+    rub_force_b_n: float               # largest normal force over the block
+    rub_force_c_n: float
+    bearing_contact: bool              # the journal reached the shell-contact limit
+    integration_steps: int
+    rejected_steps: int
+
+    def as_dict(self) -> dict[str, float | bool | int]:
+        return asdict(self)
+
+
+class RigSimulator:
+    """The rig, advanced one block of probe samples at a time.
+
+    Args:
+        config: the rig.
+        parameters: initial live values (default: the config's, at rest).
+        seed: seed of the probe noise; runs are deterministic per config, parameters and seed.
+        tolerance: local error tolerance of the integrator, relative to the bearing clearance.
+    """
+
+    def __init__(self, config: RigConfig, parameters: LiveParameters | None = None, seed: int = 0,
+                 tolerance: float = DEFAULT_TOLERANCE):
+        self.config = config
+        self.seed = seed
+        self.tolerance = tolerance
+        self.sample_dt = 1.0 / config.probes.sample_rate_hz
+        self.max_step = MAX_STEP_S
+        self.parameters = parameters or LiveParameters.from_config(config)
+        self.reset()
+        self._compile_integrators()
+
+    def _compile_integrators(self) -> None:
+        """Run both integrators for one sample on a copy of the state.
+
+        numba compiles on first call: doing it here, at start-up, keeps a first switch to
+        the stiff method (at whirl onset) from stalling a live rig for seconds.
+        """
+        out = np.empty((1, N_STATE))
+        for integrate in INTEGRATORS:
+            integrate(self._state.copy(), self.time_s, self.sample_dt, 1, self._p, self.sample_dt,
+                      self.tolerance, self.max_step, out, np.zeros(3, dtype=np.int64), -1)
+
+    # --- state -----------------------------------------------------------------------
+    def reset(self, at_speed: bool = True) -> None:
+        """Restart the rotor: at static equilibrium at the target speed, or from rest."""
+        from rotor_rig_sim.core.linear import static_equilibrium  # noqa: PLC0415 (linear imports this module)
+
+        self._rng = np.random.default_rng(self.seed)
+        self._sample_index = 0
+        self._h = [self.sample_dt, self.sample_dt]
+        self._method = 0
+        self._last_steps = 0
+        self._decision_steps = math.inf   # steps of the first block after the last decision
+        self._blocks_since_probe = PROBE_EVERY_BLOCKS   # decide on the second block
+        self._stats = np.zeros(3, dtype=np.int64)
+        omega = self.parameters.speed_rpm * RPM_TO_RAD_S if at_speed else 0.0
+        self._p = self._build(self.parameters, omega)
+        self._state = np.zeros(N_STATE)
+        self._state[:8] = static_equilibrium(self.config, omega, self._p)
+        self._last_turn = 0.0
+        if not at_speed:
+            self._retarget(0.0)
+
+    @property
+    def time_s(self) -> float:
+        return self._sample_index * self.sample_dt
+
+    @property
+    def speed_rad_s(self) -> float:
+        return speed_at(self.time_s, self._p)[0]
+
+    @property
+    def state(self) -> np.ndarray:
+        """A copy of the 17-value state vector (SI)."""
+        return self._state.copy()
+
+    def _build(self, params: LiveParameters, omega: float) -> np.ndarray:
+        return build_parameters(
+            self.config,
+            disk1_eccentricity_m=params.disk1_eccentricity,
+            disk2_eccentricity_m=params.disk2_eccentricity,
+            stator_stiffness_n_per_m=params.stator_stiffness,
+            rub_clearance_m=params.rub_clearance,
+            rub_friction=params.rub_friction,
+            omega_rad_s=omega,
+        )
+
+    def _retarget(self, omega_now: float) -> None:
+        target = self.parameters.speed_rpm * RPM_TO_RAD_S
+        ramp = self.parameters.speed_ramp_rpm_per_s * RPM_TO_RAD_S
+        set_speed_profile(self._p, omega_now, self.time_s, target, ramp)
+
+    # --- parameters --------------------------------------------------------------------
+    def set_parameters(self, **changes: float) -> LiveParameters:
+        """Apply live changes atomically; on ParameterError nothing changes.
+
+        The rotor state is kept: the change acts from the next integration step on.
+        """
+        new = validate_change(self.parameters, changes)
+        omega_now = self.speed_rad_s
+        p = self._build(new, omega_now)
+        self.parameters = new
+        self._p = p
+        self._retarget(omega_now)
+        return new
+
+    # --- integration -------------------------------------------------------------------
+    def advance(self, n_samples: int) -> tuple[ProbeBlock, RigState]:
+        """Integrate one block of n_samples probe samples; return the block and its ground truth.
+
+        The block's noise-free positions (m, X_A..X_D, Y_A..Y_D, shape (n, 8)) stay in
+        `last_positions_m` until the next call: the truth the fault matrix labels from.
+        """
+        t0 = self.time_s
+        samples = np.empty((n_samples, N_STATE))
+        steps_before = self._stats.copy()
+        saved_state = self._state.copy()
+        try:
+            self._integrate(t0, n_samples, samples)
+        except FloatingPointError:
+            # Cannot happen with bounded forces; if it does, restart from equilibrium rather
+            # than publish a non-finite value.
+            self._state = saved_state
+            self.reset()
+            return self.advance(n_samples)
+        self._sample_index += n_samples
+        self.last_positions_m = samples[:, :8]
+        times = t0 + np.arange(n_samples) * self.sample_dt
+        block = ProbeBlock(
+            time_s=times,
+            displacement_um=self._probe_signals(samples),
+            keyphasor=self._keyphasor(samples[:, THETA]),
+        )
+        # Keep θ small: wrap it by whole turns (the keyphasor continues seamlessly).
+        turns = math.floor(self._state[THETA] / TWO_PI)
+        self._state[THETA] -= turns * TWO_PI
+        self._last_turn = math.floor(samples[-1, THETA] / TWO_PI) - turns
+        return block, self._ground_truth(samples, self._stats - steps_before)
+
+    def _integrate(self, t0: float, n_samples: int, samples: np.ndarray) -> None:
+        """Integrate one block with whichever integrator is cheaper for the motion now.
+
+        Explicit DP5(4) wins for smooth motion and impacts; the linearly implicit ROS34PW2
+        wins by 10–25× when a journal orbits near the shell and its squeeze film makes the
+        equations stiff (oil whirl and whip at high eccentricity).
+        """
+        self._blocks_since_probe += 1
+        due = self._blocks_since_probe >= PROBE_EVERY_BLOCKS \
+            or self._last_steps > PROBE_COST_JUMP * self._decision_steps
+        if due and self._last_steps >= PROBE_MIN_STEPS:
+            self._blocks_since_probe = 0
+            self._decision_steps = math.inf
+            other = 1 - self._method
+            budget = int(0.8 * self._last_steps * STEP_COST[self._method] / STEP_COST[other])
+            trial = self._state.copy()
+            stats = np.zeros(3, dtype=np.int64)
+            h = INTEGRATORS[other](trial, t0, self.sample_dt, n_samples, self._p, self._h[other],
+                                   self.tolerance, self.max_step, samples, stats, budget)
+            if h > 0.0:
+                self._method = other
+                self._h[other] = h
+                self._state[:] = trial
+                self._stats += stats
+                self._last_steps = int(stats[STAT_STEPS])
+                self._decision_steps = self._last_steps
+                return
+        before = int(self._stats[STAT_STEPS])
+        method = self._method
+        self._h[method] = INTEGRATORS[method](self._state, t0, self.sample_dt, n_samples, self._p,
+                                              self._h[method], self.tolerance, self.max_step,
+                                              samples, self._stats, -1)
+        self._last_steps = int(self._stats[STAT_STEPS]) - before
+        if math.isinf(self._decision_steps):
+            self._decision_steps = self._last_steps
+
+    def _probe_signals(self, samples: np.ndarray) -> np.ndarray:
+        """Probe displacements in µm, channel order x_A, y_A, x_B, …: positions plus noise."""
+        order = [0, 4, 1, 5, 2, 6, 3, 7]
+        signals = samples[:, order].T * 1e6
+        noise = self.parameters.probe_noise_um
+        if noise > 0.0:
+            signals = signals + self._rng.normal(0.0, noise, signals.shape)
+        return signals
+
+    def _keyphasor(self, theta: np.ndarray) -> np.ndarray:
+        """1.0 on the first sample after each whole turn of the shaft, else 0.0."""
+        turn = np.floor(theta / TWO_PI)
+        previous = np.concatenate(([self._last_turn], turn[:-1]))
+        return (turn > previous).astype(np.float64)
+
+    def _ground_truth(self, samples: np.ndarray, steps: np.ndarray) -> RigState:
+        clearance = self._p[P_CLEARANCE]
+        ecc_a = np.hypot(samples[:, 0], samples[:, 4]) / clearance
+        ecc_d = np.hypot(samples[:, 3], samples[:, 7]) / clearance
+        r_b = np.hypot(samples[:, 1], samples[:, 5])
+        r_c = np.hypot(samples[:, 2], samples[:, 6])
+        delta_b = self._p[P_RUB_DELTA_B]
+        delta_c = self._p[P_RUB_DELTA_B + 1]
+        kc = self.parameters.stator_stiffness
+        in_b = r_b > delta_b
+        in_c = r_c > delta_c
+        contact_ratio = self._p[P_CONTACT_RATIO]
+        return RigState(
+            time_s=self.time_s,
+            speed_rpm=self.speed_rad_s / RPM_TO_RAD_S,
+            journal_eccentricity_a=float(ecc_a[-1]),
+            journal_eccentricity_d=float(ecc_d[-1]),
+            journal_eccentricity_max=float(max(ecc_a.max(), ecc_d.max())),
+            disk_b_radius_um=float(r_b.max() * 1e6),
+            disk_c_radius_um=float(r_c.max() * 1e6),
+            rub_contact_b=bool(in_b.any()),
+            rub_contact_c=bool(in_c.any()),
+            rub_contact_fraction=float((in_b | in_c).mean()),
+            rub_force_b_n=float(kc * max(0.0, r_b.max() - delta_b)) if math.isfinite(delta_b) else 0.0,
+            rub_force_c_n=float(kc * max(0.0, r_c.max() - delta_c)) if math.isfinite(delta_c) else 0.0,
+            bearing_contact=bool(max(ecc_a.max(), ecc_d.max()) >= contact_ratio),
+            integration_steps=int(steps[STAT_STEPS]),
+            rejected_steps=int(steps[STAT_REJECTED] + steps[STAT_FORCED]),
+        )
