@@ -64,16 +64,12 @@ from collections import deque
 from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Mapping, Protocol, runtime_checkable
 
+from rotor_diagnostics.core.conditions import CONDITIONS, NORMAL, OIL_WHIP, OIL_WHIRL, RUB, UNKNOWN, \
+    join_conditions
 from rotor_diagnostics.core.features import PlaneFeatures, WindowFeatures
 from rotor_diagnostics.core.levels import Level
 from rotor_diagnostics.core.validation import SettingsError, check_number
 
-OIL_WHIRL = "oil_whirl"
-OIL_WHIP = "oil_whip"
-RUB = "rub"
-CONDITIONS: tuple[str, ...] = (OIL_WHIRL, OIL_WHIP, RUB)
-NORMAL = "normal"
-UNKNOWN = "unknown"
 
 Evidence = Mapping[str, Any]
 
@@ -131,7 +127,7 @@ class Verdict:
         """`unknown`, `normal`, or the present conditions joined by `+`."""
         if self.unknown_reason:
             return UNKNOWN
-        return "+".join(self.present) or NORMAL
+        return join_conditions(self.present)
 
     def finding(self, condition: str) -> Finding | None:
         for f in self.findings:

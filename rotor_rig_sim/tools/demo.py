@@ -68,6 +68,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Float64MultiArray, String
 
+from rotor_diagnostics.core.conditions import CONDITIONS, NORMAL, OIL_WHIP, OIL_WHIRL, UNKNOWN, join_conditions, split_condition
 from rotor_diagnostics.core.stream import STATIONS, LayoutError, decode_message
 
 PACKAGE = "rotor_monitoring"
@@ -86,8 +87,6 @@ CONTACT_HOLD_S = 0.5         # sim seconds a contact change must last to be prin
 RUB_MIN_FRACTION = 0.01      # truth: rub when ≥ 1 % of the settled samples touch (fault matrix)
 OPEN_CLEARANCE_M = 2.0e-3    # test_rig's rub bar released
 TIGHT_CLEARANCE_M = 0.05e-3  # tightened: inside the disk's static sag, permanent contact
-NORMAL, UNKNOWN = "normal", "unknown"
-CONDITION_ORDER = ("oil_whirl", "oil_whip", "rub")
 MARKS = ["✓", "✗"]           # agree / disagree (plain letters where stdout cannot show them)
 
 
@@ -113,28 +112,18 @@ PHASES: tuple[Phase, ...] = (
           "1X peaks through the first critical (~1900 r/min); below the whirl threshold",
           NORMAL, {"rub_clearance_um": OPEN_CLEARANCE_M * 1e6}),
     Phase("light oil whirl at 2600 r/min", 12.0, {"speed_rpm": 2600.0},
-          "a forward whirl near 0.48X grows within a few seconds", "oil_whirl"),
+          "a forward whirl near 0.48X grows within a few seconds", OIL_WHIRL),
     Phase("rub bar tightened at 2600 r/min", 8.0, {"rub_clearance": TIGHT_CLEARANCE_M},
           "permanent rub contact; the whirl is gone within 1-2 s", NORMAL,
           {"rub_clearance_um": TIGHT_CLEARANCE_M * 1e6}),
     Phase("rub bar released, run-up to 4000 r/min", 50.0,
           {"rub_clearance": OPEN_CLEARANCE_M, "speed_rpm": 4000.0},
-          "whirl returns, then whip locked near 31 Hz from ~3800 r/min", "oil_whip",
+          "whirl returns, then whip locked near 31 Hz from ~3800 r/min", OIL_WHIP,
           {"rub_clearance_um": OPEN_CLEARANCE_M * 1e6}),
     Phase("rub bar tightened at 4000 r/min", 10.0, {"rub_clearance": TIGHT_CLEARANCE_M},
-          "the whip stays, with a smaller amplitude", "oil_whip",
+          "the whip stays, with a smaller amplitude", OIL_WHIP,
           {"rub_clearance_um": TIGHT_CLEARANCE_M * 1e6}),
 )
-
-
-def conditions_of(condition: str) -> frozenset[str]:
-    """The set of faults in a condition string (`oil_whip+rub` → {oil_whip, rub})."""
-    return frozenset(c for c in condition.split("+") if c and c not in (NORMAL, UNKNOWN))
-
-
-def condition_text(faults: frozenset[str] | set[str]) -> str:
-    """The condition string of a fault set, in the node's order (`oil_whirl+oil_whip+rub`)."""
-    return "+".join(c for c in CONDITION_ORDER if c in faults) or NORMAL
 
 
 # --------------------------------------------------------------------------- figures
@@ -340,7 +329,7 @@ class PhaseVerdict:
 
     @property
     def agree(self) -> bool:
-        return conditions_of(self.verdict) == conditions_of(self.truth) and \
+        return split_condition(self.verdict) == split_condition(self.truth) and \
             self.verdict != UNKNOWN
 
     def row(self) -> dict[str, str]:
@@ -376,14 +365,14 @@ def judge_phase(number: int, stats: PhaseStats, timeline: list[ConditionChange])
     seen = [c for c, _, _ in segments(timeline, stats.start_s, end)]
     last = seen[-1] if seen else UNKNOWN
     rub_fraction = stats.settled_rub_fraction()
-    truth = set(conditions_of(stats.phase.regime))
+    truth = set(split_condition(stats.phase.regime))
     if rub_fraction >= RUB_MIN_FRACTION:
         truth.add("rub")
     settled = stats.settled_snapshots()
     speed = float(np.median([s.speed_rpm for s in settled])) if settled else float("nan")
     return PhaseVerdict(number, stats.phase.name, stats.start_s, end, stats.settled_from_s,
                         speed, seen, {k: round(v, 3) for k, v in held.items()}, verdict,
-                        dominant, last, stats.phase.regime, rub_fraction, condition_text(truth))
+                        dominant, last, stats.phase.regime, rub_fraction, join_conditions(truth))
 
 
 def print_verdicts(verdicts: list[PhaseVerdict], out=None) -> None:
