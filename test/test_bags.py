@@ -22,7 +22,7 @@ from rotor_diagnostics.bags.errors import (
     NoProbeData,
     ProbeLayoutError,
 )
-from rotor_diagnostics.bags.bagfile import (
+from rotor_diagnostics.bags import (
     TYPESTORE,
     BagReader,
     BagWriter,
@@ -410,7 +410,7 @@ def test_sqlite_with_broken_index_only_loses_nothing(tmp_path: Path, intact_db3:
     data = bytearray(db3.read_bytes())
     data[(root - 1) * 4096:root * 4096] = b"\x5a" * 4096
     db3.write_bytes(bytes(data))
-    caplog.set_level(logging.INFO, "rotor_diagnostics.bags.bagfile")
+    caplog.set_level(logging.INFO, "rotor_diagnostics.bags")
     assert len(list(read_probe_blocks(bag))) == 150
     assert "reading its rows one by one" in caplog.text
 

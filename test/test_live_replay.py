@@ -46,7 +46,7 @@ from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 
-from rotor_diagnostics.bags.bagfile import BagReader, read_probe_blocks
+from rotor_diagnostics.bags import BagReader, read_probe_blocks
 
 REPO = Path(__file__).resolve().parent.parent
 PARAMS_FILE = REPO / "config" / "diagnostics.yaml"

@@ -30,7 +30,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, String
 
 from rotor_diagnostics.bags.errors import BagDamaged
-from rotor_diagnostics.bags.bagfile import (
+from rotor_diagnostics.bags import (
     TYPESTORE,
     BagReader,
     BagWriter,
@@ -40,7 +40,7 @@ from rotor_diagnostics.bags.bagfile import (
     sim_ns,
 )
 from rotor_diagnostics.ros.record import StampClock
-from rotor_diagnostics.tools.replay import Progress, ReplayResult, main as replay_main, run_offline
+from rotor_diagnostics.tools.replay import ReplayResult, main as replay_main, run_offline
 from rotor_diagnostics.core.stream import ProbeBlock, encode
 from test_bags import damage_sqlite, make_block, ros2_record_bag, storage_file
 
@@ -323,26 +323,13 @@ def test_ros2_bag_record_bag_replays(tmp_path: Path) -> None:
         assert [c.condition for c in result.changes] == ["normal", "oil_whirl"]
 
 
-def test_progress_bar() -> None:
-    class Tty:
-        def __init__(self) -> None:
-            self.text = ""
-
-        def write(self, s: str) -> None:
-            self.text += s
-
-        def flush(self) -> None:
-            pass
-
-        def isatty(self) -> bool:
-            return True
-
-    out = Tty()
-    bar = Progress(200, stream=out)  # type: ignore[arg-type]
-    bar.update(100, 2.0)
-    bar.update(101, 2.02)  # within 0.1 s: not redrawn
-    bar.close()
-    assert out.text.count("%") == 1 and " 50.0% 100/200 t=2.00 s" in out.text
+def test_progress_line_counts_the_blocks(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bag = write_blocks(tmp_path / "bag", 40)
+    run_offline(bag, ScriptedPipeline(), progress=True)
+    lines = capsys.readouterr().err.splitlines()      # not a terminal: a line per tenth
+    assert lines[0].startswith("[") and " 0/40 blocks" in lines[0]
+    assert " 40/40 blocks" in lines[-1] and "t=" in lines[-1]
+    assert not any("reusing" in line for line in lines)
 
 
 def run_replay(*args: str) -> subprocess.CompletedProcess:

@@ -1,4 +1,4 @@
-"""Errors of the bag layer (`rotor_diagnostics.bags.bagfile`), one class per thing that went wrong.
+"""Errors of the bag layer (`rotor_diagnostics.bags`), one class per thing that went wrong.
 
 Each message says what went wrong and what was (not) done, on one line, so that a CLI can
 print `str(error)` and exit without a traceback.
@@ -12,7 +12,7 @@ from rotor_diagnostics.core.stream import LayoutError
 
 
 class BagError(Exception):
-    """Base class of every error raised by `rotor_diagnostics.bags.bagfile`."""
+    """Base class of every error raised by `rotor_diagnostics.bags`."""
 
 
 class BagExists(BagError):

@@ -44,7 +44,7 @@ from rclpy.utilities import remove_ros_args
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 
 from rotor_diagnostics.bags.errors import BagError
-from rotor_diagnostics.bags.bagfile import (
+from rotor_diagnostics.bags import (
     CLOCK_TOPIC,
     FLOAT64_MULTI_ARRAY,
     PROBES_TOPIC,

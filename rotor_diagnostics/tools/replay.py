@@ -34,10 +34,11 @@ from collections.abc import Callable, Iterable, Sequence
 from contextlib import suppress
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any, Protocol, TextIO
+from typing import Any, Protocol
 
 from rotor_diagnostics.bags.errors import BagDamaged, BagError
-from rotor_diagnostics.bags.bagfile import CLOCK_TOPIC, PROBES_TOPIC, BagReader, decode_probe_block
+from rotor_diagnostics.bags import CLOCK_TOPIC, PROBES_TOPIC, BagReader, decode_probe_block
+from rotor_diagnostics.core.progress import ProgressLine
 from rotor_diagnostics.core.stream import ProbeBlock
 
 REPORT_FORMATS = (".json", ".csv")
@@ -132,35 +133,6 @@ def firing(statuses: Iterable[Any]) -> list[Evidence]:
             for s in statuses if level_name(s.level) in ("WARN", "ERROR")]
 
 
-class Progress:
-    """A progress bar on a terminal's stderr, redrawn at most 10 times a second."""
-
-    def __init__(self, total: int | None, stream: TextIO = sys.stderr,
-                 enabled: bool | None = None) -> None:
-        self.total, self.stream = total, stream
-        self.enabled = stream.isatty() if enabled is None else enabled
-        self._last = 0.0
-
-    def update(self, done: int, sim_s: float | None) -> None:
-        now = time.monotonic()
-        if not self.enabled or now - self._last < 0.1:
-            return
-        self._last = now
-        when = "" if sim_s is None else f" t={sim_s:.2f} s"
-        if self.total:
-            frac = min(1.0, done / self.total)
-            bar = "#" * int(30 * frac)
-            self.stream.write(f"\r[{bar:<30}] {100 * frac:5.1f}% {done}/{self.total}{when}")
-        else:
-            self.stream.write(f"\r{done} blocks{when}")
-        self.stream.flush()
-
-    def close(self) -> None:
-        if self.enabled:
-            self.stream.write("\r\033[K")
-            self.stream.flush()
-
-
 def run_offline(bag: Path | str, pipeline: Pipeline, start_s: float | None = None,
                 end_s: float | None = None, progress: bool | None = None) -> ReplayResult:
     """Feed the bag's probe blocks through the pipeline and collect the condition timeline.
@@ -172,7 +144,9 @@ def run_offline(bag: Path | str, pipeline: Pipeline, start_s: float | None = Non
     result = ReplayResult(str(bag))
     with BagReader(bag) as reader:
         name = reader.resolve(PROBES_TOPIC)
-        bar = Progress(reader.topics[name].count if name else None, enabled=progress)
+        total = reader.topics[name].count if name else None
+        bar = ProgressLine("blocks", enabled=sys.stderr.isatty() if progress is None else progress)
+        bar(0, total)
         current: str | None = None
         try:
             for block in reader.probe_blocks(start_s, end_s):
@@ -180,7 +154,7 @@ def run_offline(bag: Path | str, pipeline: Pipeline, start_s: float | None = Non
                 if result.first_s is None:
                     result.first_s = float(block.time_s[0])
                 result.last_s = float(block.time_s[-1])
-                bar.update(reader.messages_read, result.last_s)
+                bar(reader.messages_read, total, f"t={result.last_s:.2f} s")
                 assessment = pipeline.process(block)
                 if assessment is None or assessment.condition == current:
                     continue
@@ -307,7 +281,7 @@ def republish(bag: Path | str, start_s: float | None, end_s: float | None, rate:
     import rclpy
     from rosgraph_msgs.msg import Clock
 
-    from rotor_diagnostics.bags.bagfile import sim_ns, topic_spec
+    from rotor_diagnostics.bags import sim_ns, topic_spec
     from rotor_diagnostics.ros.record import message_class
 
     result = ReplayResult(str(bag))
