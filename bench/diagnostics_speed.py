@@ -36,7 +36,7 @@ import numpy as np  # noqa: E402
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(REPO))
 
-from rotor_diagnostics.ros.node import ALL_PARAMETERS, settings_from_parameters  # noqa: E402
+from rotor_diagnostics.core.parameters import node_values, parameters_from_file, settings_from_parameters  # noqa: E402
 from rotor_diagnostics.core.pipeline import DiagnosticsPipeline  # noqa: E402
 from rotor_rig_sim.core.config import load_config  # noqa: E402
 from rotor_diagnostics.core.stream import SAMPLE_LABEL, decode_message, encode  # noqa: E402
@@ -53,15 +53,8 @@ PARAMS_FILE = REPO / "config" / "diagnostics.yaml"
 
 
 def shipped_settings():
-    import yaml
-    values = {p.name: p.default for p in ALL_PARAMETERS}
-    shipped = yaml.safe_load(PARAMS_FILE.read_text())["/**/rotor_diagnostics"]["ros__parameters"]
-    for key, value in shipped.items():
-        if isinstance(value, dict):
-            values.update({f"{key}.{k}": v for k, v in value.items()})
-        else:
-            values[key] = value
-    return settings_from_parameters(values)
+    """The settings the node runs with under the shipped parameters file."""
+    return settings_from_parameters(node_values(parameters_from_file(PARAMS_FILE))[0])
 
 
 def generate(speed_rpm: float, seconds: float) -> list:

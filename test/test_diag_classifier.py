@@ -7,9 +7,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from rotor_diagnostics.core.monitor import classifier_factory
 from rotor_diagnostics.core.classifier import (CONDITIONS, ClassifierContext, Debouncer, Finding,
                                           FunctionClassifier, RuleClassifier, RuleThresholds,
-                                          Verdict, as_classifier, classify_rules, load_classifier)
+                                          Verdict, as_classifier, classify_rules)
 from rotor_diagnostics.core.levels import Level
 from rotor_diagnostics.core.pipeline import DiagnosticsPipeline, DiagnosticsSettings
 from rotor_diagnostics.core.synthetic import Component, PlaneMotion, SyntheticRig
@@ -246,15 +247,19 @@ def test_rule_classifier_equals_its_function():
     assert a.condition == b.condition == "oil_whirl"
 
 
-def test_load_classifier_accepts_functions_and_classes_and_names_errors():
-    assert isinstance(load_classifier("rotor_diagnostics.core.classifier:classify_rules"), FunctionClassifier)
-    assert isinstance(load_classifier("rotor_diagnostics.core.classifier:RuleClassifier"), RuleClassifier)
+def test_classifier_factory_accepts_functions_and_classes_and_names_errors():
+    rules = RuleThresholds()
+    make = classifier_factory("rotor_diagnostics.core.classifier:classify_rules")
+    assert isinstance(make(rules), FunctionClassifier)
+    assert isinstance(classifier_factory("rotor_diagnostics.core.classifier:RuleClassifier")(rules),
+                      RuleClassifier)
+    assert isinstance(classifier_factory("")(rules), RuleClassifier)
     with pytest.raises(ValueError, match="expected 'module:name'"):
-        load_classifier("classify_rules")
+        classifier_factory("classify_rules")
     with pytest.raises(ValueError, match="has no 'nope'"):
-        load_classifier("rotor_diagnostics.core.classifier:nope")
+        classifier_factory("rotor_diagnostics.core.classifier:nope")
     with pytest.raises(ValueError, match="cannot import"):
-        load_classifier("no_such_module_here:classify")
+        classifier_factory("no_such_module_here:classify")
     with pytest.raises(TypeError):
         as_classifier(42)
 

@@ -34,9 +34,11 @@ from std_msgs.msg import Float64MultiArray, MultiArrayDimension, String
 
 from rotor_diagnostics.core.classifier import RuleThresholds, Verdict
 from rotor_diagnostics.core.levels import Level
-from rotor_diagnostics.ros.node import (ALL_PARAMETERS, RULE_PREFIX, SPECTRUM_BINS_LABEL,
-                                    SPECTRUM_ROWS_LABEL, ClassifierHealth, build_pipeline,
-                                    decode_spectrum, settings_from_parameters, spectrum_message)
+from rotor_diagnostics.core.monitor import ClassifierHealth, Monitor, classifier_factory
+from rotor_diagnostics.core.parameters import ALL_PARAMETERS, RULE_PREFIX, settings_from_parameters
+from rotor_diagnostics.ros.node import (SPECTRUM_BINS_LABEL, SPECTRUM_ROWS_LABEL, decode_spectrum,
+                                        spectrum_message)
+from rotor_diagnostics.ros.parameters import descriptor
 from rotor_diagnostics.core.pipeline import CHECKS, DiagnosticsSettings, Spectrum
 from rotor_diagnostics.core.synthetic import Component, PlaneMotion, SyntheticRig
 from rotor_diagnostics.core.stream import CHANNEL_LABEL, CHANNELS, STATIONS
@@ -320,7 +322,7 @@ def test_parameter_defaults_are_the_pipeline_defaults_and_every_rule_is_exposed(
     assert {RULE_PREFIX + f.name for f in fields(RuleThresholds)} <= exposed
     for p in ALL_PARAMETERS:
         assert p.description, p.name
-        d = p.descriptor()
+        d = descriptor(p)
         if p.low is not None:
             assert d.integer_range or d.floating_point_range, p.name
 
@@ -378,7 +380,7 @@ def test_a_failing_classifier_makes_windows_unknown_and_is_counted(monkeypatch, 
     module.write_text(f"def classify(features, context):\n    {body}\n")
     monkeypatch.syspath_prepend(str(tmp_path))
     health = ClassifierHealth()
-    pipeline = build_pipeline(DiagnosticsSettings(), f"{name}:classify", health)
+    pipeline = Monitor(DiagnosticsSettings(), classifier_factory(f"{name}:classify", health)).pipeline
     out = [a for b in _rig_blocks(2.0) if (a := pipeline.process(b)) is not None]
     assert out and all(a.condition == "unknown" for a in out)
     assert health.errors == len(out) and error in health.last_error
@@ -389,7 +391,8 @@ def test_a_failing_classifier_makes_windows_unknown_and_is_counted(monkeypatch, 
 
 def test_the_shipped_rules_run_guarded_and_judge_normally() -> None:
     health = ClassifierHealth()
-    pipeline = build_pipeline(replace(DiagnosticsSettings(), first_natural_hz=31.0), "", health)
+    pipeline = Monitor(replace(DiagnosticsSettings(), first_natural_hz=31.0),
+                       classifier_factory("", health)).pipeline
     out = [a for b in _rig_blocks(2.0) if (a := pipeline.process(b)) is not None]
     assert out[-1].condition == "normal" and health.errors == 0
     assert isinstance(pipeline.classifier.update(out[-1].features), Verdict)

@@ -11,10 +11,10 @@ import pytest
 
 import rotor_rig_sim.tools.evaluate as evaluate_cli
 from rotor_diagnostics.core.classifier import Verdict
-from rotor_rig_sim.tools.fault_matrix import (CLASSES, FaultMatrix, MatrixError, ScenarioRun, TruthSettings,
-                                            TruthTracker, WindowRecord,
-                                            forward_subsync_line, load_matrix, matrix_from_dict,
-                                            run_matrix, run_scenario, score)
+from rotor_rig_sim.tools.matrix import (CLASSES, FaultMatrix, MatrixError, ScenarioRun, TruthSettings,
+                                        TruthTracker, WindowRecord, forward_subsync_line,
+                                        load_matrix, matrix_from_dict, run_matrix, run_scenario,
+                                        score)
 from rotor_rig_sim.core.config import load_config
 from rotor_rig_sim.core.linear import stability_threshold
 from rotor_rig_sim.core.simulator import LiveParameters, RigSimulator, validate_change
@@ -343,7 +343,7 @@ def test_cli_on_one_scenario_prints_scores_and_writes_the_report(tmp_path, capsy
     report = tmp_path / "whirl.json"
     code = evaluate_cli.main(["--only", "tr_whirl_2700@0.5um", "--jobs", "1", "--report", str(report)])
     out = capsys.readouterr()
-    assert "[1/1] tr_whirl_2700@0.5um" in out.err              # progress line
+    assert "1/1 scenarios" in out.err and "tr_whirl_2700@0.5um" in out.err   # progress line
     assert "confusion matrix" in out.out and "oil_whirl" in out.out
     # no healthy run in the subset: the false-alarm target cannot pass, the others do
     assert code == 1

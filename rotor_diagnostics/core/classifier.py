@@ -2,7 +2,7 @@
 
 **Interface.** A classifier turns one window's `WindowFeatures` into a `Verdict`. Two shapes
 are accepted wherever a classifier is taken (`DiagnosticsPipeline(classifier=...)`,
-`evaluate --classifier module:name`, `load_classifier`):
+`evaluate --classifier module:name`, `rotor_diagnostics.core.loader`):
 
 1. a stateless function::
 
@@ -57,7 +57,6 @@ pipeline then shows the condition check at WARN with the condition still `normal
 
 from __future__ import annotations
 
-import importlib
 import inspect
 import math
 from collections import deque
@@ -68,7 +67,8 @@ from rotor_diagnostics.core.conditions import CONDITIONS, NORMAL, OIL_WHIP, OIL_
     join_conditions
 from rotor_diagnostics.core.features import PlaneFeatures, WindowFeatures
 from rotor_diagnostics.core.levels import Level
-from rotor_diagnostics.core.validation import SettingsError, check_number
+from rotor_diagnostics.core.stream import STATIONS
+from rotor_diagnostics.core.validation import setting, validate_fields
 
 
 Evidence = Mapping[str, Any]
@@ -140,60 +140,57 @@ class Verdict:
 class RuleThresholds:
     """Thresholds of `classify_rules` (µm are zero-to-peak radii; ratios are to forward 1X)."""
 
-    subsync_min_um: float = 3.0
-    subsync_min_ratio_to_1x: float = 0.1
-    subsync_min_snr: float = 8.0
-    whirl_ratio_min: float = 0.38
-    whirl_ratio_max: float = 0.5
-    whip_max_ratio: float = 0.48
-    whip_fn_tolerance: float = 0.12
-    whip_min_speed_factor: float = 1.8
-    whip_half_x_margin: float = 0.02
-    trend_tracks_min_slope: float = 0.75
-    trend_fixed_max_slope: float = 0.4
-    trend_min_points: int = 4
-    trend_min_speed_span: float = 0.02
-    rub_stations: tuple[str, ...] = ("disk_b", "disk_c")
-    rub_min_1x_um: float = 1.0
-    rub_harmonic_ratio: float = 0.1
-    rub_subharmonic_ratio: float = 0.1
-    exact_order_tolerance: float = 0.002
-    rub_reverse_fraction: float = 0.4
-    rub_flattening: float = 0.06
-    rub_near_clearance_fraction: float = 0.02
-    rub_min_indicators: int = 2
-    full_annular_reverse_ratio: float = 1.0
+    subsync_min_um: float = setting(3.0, "µm 0-pk", "smallest sub-synchronous line that "
+                                    "counts", 0.0, 1e4)
+    subsync_min_ratio_to_1x: float = setting(0.1, "-", "… and at least this times forward 1X",
+                                             0.0, 10.0)
+    subsync_min_snr: float = setting(8.0, "-", "… and at least this times the noise floor",
+                                     0.0, 1e6)
+    whirl_ratio_min: float = setting(0.38, "-", "lowest ratio to 1X called oil whirl",
+                                     0.05, 0.95)
+    whirl_ratio_max: float = setting(0.5, "-", "highest ratio to 1X called oil whirl",
+                                     "whirl_ratio_min", 0.95)
+    whip_max_ratio: float = setting(0.48, "-", "highest ratio to 1X of a line fixed in Hz "
+                                    "called oil whip when f_n is unknown", 0.05, 0.95)
+    whip_fn_tolerance: float = setting(0.12, "-", "relative distance to f_n within which a "
+                                       "line is locked at f_n", 0.0, 0.5, low_open=True)
+    whip_min_speed_factor: float = setting(1.8, "-", "oil whip needs 1X ≥ this × f_n",
+                                           1.0, 5.0)
+    whip_half_x_margin: float = setting(0.02, "-", "oil whip at f_n needs ½X ≥ (1 + this) × "
+                                        "f_n", 0.0, 0.5)
+    trend_tracks_min_slope: float = setting(0.75, "-", "d ln f / d ln speed from which a line "
+                                            "tracks speed", 0.0, 2.0)
+    trend_fixed_max_slope: float = setting(0.4, "-", "|d ln f / d ln speed| up to which a line "
+                                           "is fixed in Hz", 0.0, "trend_tracks_min_slope")
+    trend_min_points: int = setting(4, "-", "sightings needed to judge the trend", 2, 10_000)
+    trend_min_speed_span: float = setting(0.02, "-", "relative speed span needed to judge the "
+                                          "trend", 0.0, 10.0, low_open=True)
+    rub_stations: tuple[str, ...] = setting(("disk_b", "disk_c"), "-", "stations checked for "
+                                            "rub", choices=STATIONS)
+    rub_min_1x_um: float = setting(1.0, "µm 0-pk", "rub is judged only with 1X at least this",
+                                   0.0, 1e4)
+    rub_harmonic_ratio: float = setting(0.1, "-", "(2X² + 3X²)^½ / 1X from which harmonics "
+                                        "indicate rub", 0.0, 10.0, low_open=True)
+    rub_subharmonic_ratio: float = setting(0.1, "-", "exact ½X or ⅓X over 1X from which it "
+                                           "indicates rub", 0.0, 10.0, low_open=True)
+    exact_order_tolerance: float = setting(0.002, "order", "how close to ½X / ⅓X a line is "
+                                           "exact", 0.0, 0.1, low_open=True)
+    rub_reverse_fraction: float = setting(0.4, "-", "reverse energy fraction that indicates "
+                                          "rub", 0.0, 1.0, low_open=True)
+    rub_flattening: float = setting(0.06, "-", "orbit flattening that indicates rub", 0.0, 1.0,
+                                    low_open=True)
+    rub_near_clearance_fraction: float = setting(0.02, "-", "fraction of samples near "
+                                                 "rub_clearance_um that alone means rub",
+                                                 0.0, 1.0, low_open=True)
+    rub_min_indicators: int = setting(2, "-", "spectral/orbit rub indicators needed for "
+                                      "partial rub", 1, 4)
+    full_annular_reverse_ratio: float = setting(1.0, "-", "reverse over forward line from "
+                                                "which rub is full annular", 0.0, 100.0,
+                                                low_open=True)
 
     def validate(self) -> None:
         """Raise SettingsError naming the first field outside its range."""
-        o = "RuleThresholds"
-        check_number(o, "subsync_min_um", self.subsync_min_um, 0.0, 1e4)
-        check_number(o, "subsync_min_ratio_to_1x", self.subsync_min_ratio_to_1x, 0.0, 10.0)
-        check_number(o, "subsync_min_snr", self.subsync_min_snr, 0.0, 1e6)
-        check_number(o, "whirl_ratio_min", self.whirl_ratio_min, 0.05, 0.95)
-        check_number(o, "whirl_ratio_max", self.whirl_ratio_max, self.whirl_ratio_min, 0.95)
-        check_number(o, "whip_max_ratio", self.whip_max_ratio, 0.05, 0.95)
-        check_number(o, "whip_fn_tolerance", self.whip_fn_tolerance, 0.0, 0.5, low_open=True)
-        check_number(o, "whip_min_speed_factor", self.whip_min_speed_factor, 1.0, 5.0)
-        check_number(o, "whip_half_x_margin", self.whip_half_x_margin, 0.0, 0.5)
-        check_number(o, "trend_tracks_min_slope", self.trend_tracks_min_slope, 0.0, 2.0)
-        check_number(o, "trend_fixed_max_slope", self.trend_fixed_max_slope, 0.0,
-                     self.trend_tracks_min_slope)
-        check_number(o, "trend_min_points", self.trend_min_points, 2, 10_000, integer=True)
-        check_number(o, "trend_min_speed_span", self.trend_min_speed_span, 0.0, 10.0, low_open=True)
-        if not isinstance(self.rub_stations, tuple) or not all(isinstance(s, str) for s in self.rub_stations):
-            raise SettingsError(f"{o}.rub_stations = {self.rub_stations!r} is not a tuple of station names")
-        check_number(o, "rub_min_1x_um", self.rub_min_1x_um, 0.0, 1e4)
-        check_number(o, "rub_harmonic_ratio", self.rub_harmonic_ratio, 0.0, 10.0, low_open=True)
-        check_number(o, "rub_subharmonic_ratio", self.rub_subharmonic_ratio, 0.0, 10.0, low_open=True)
-        check_number(o, "exact_order_tolerance", self.exact_order_tolerance, 0.0, 0.1, low_open=True)
-        check_number(o, "rub_reverse_fraction", self.rub_reverse_fraction, 0.0, 1.0, low_open=True)
-        check_number(o, "rub_flattening", self.rub_flattening, 0.0, 1.0, low_open=True)
-        check_number(o, "rub_near_clearance_fraction", self.rub_near_clearance_fraction, 0.0, 1.0,
-                     low_open=True)
-        check_number(o, "rub_min_indicators", self.rub_min_indicators, 1, 4, integer=True)
-        check_number(o, "full_annular_reverse_ratio", self.full_annular_reverse_ratio, 0.0, 100.0,
-                     low_open=True)
+        validate_fields(self)
 
     def as_evidence(self, names: tuple[str, ...]) -> dict[str, Any]:
         """The named thresholds, for a finding's evidence."""
@@ -257,25 +254,6 @@ def as_classifier(obj: Any, thresholds: RuleThresholds | None = None) -> Classif
         return FunctionClassifier(obj, thresholds)
     raise TypeError(f"{obj!r} is neither a classify(features, context) function nor an object "
                     "with update(features)")
-
-
-def load_classifier(spec: str, thresholds: RuleThresholds | None = None) -> Classifier:
-    """Load `"package.module:name"` as a Classifier (see `as_classifier`).
-
-    Raises:
-        ValueError: the spec is malformed, or the module or name cannot be found.
-        TypeError: the name is not a classifier.
-    """
-    module_name, sep, attr = spec.partition(":")
-    if not sep or not module_name or not attr:
-        raise ValueError(f"classifier {spec!r}: expected 'module:name', e.g. 'my_rules:classify'")
-    try:
-        module = importlib.import_module(module_name)
-    except ImportError as err:
-        raise ValueError(f"classifier {spec!r}: cannot import {module_name!r}: {err}") from err
-    if not hasattr(module, attr):
-        raise ValueError(f"classifier {spec!r}: module {module_name!r} has no {attr!r}")
-    return as_classifier(getattr(module, attr), thresholds)
 
 
 # ---------------------------------------------------------------------------- debounce

@@ -34,7 +34,7 @@ from rotor_diagnostics.core.keyphasor import irregular_revolutions, pulse_times
 from rotor_diagnostics.core.levels import Level, worst
 from rotor_diagnostics.core.order_tracking import order_track
 from rotor_diagnostics.core.severity import assess_severity
-from rotor_diagnostics.core.validation import SettingsError, check_choice, check_number, check_order
+from rotor_diagnostics.core.validation import SettingsError, check_order, setting, validate_fields
 from rotor_diagnostics.core.stream import STATIONS, ProbeBlock
 
 CHECKS: tuple[str, ...] = ("condition", "oil whirl", "oil whip", "rub", "vibration level", "probes")
@@ -54,42 +54,66 @@ class DiagnosticsSettings:
     `rub_clearance_um` None means unknown (the near-clearance indicator is then off).
     """
 
-    monitored_station: str = "disk_c"
-    analysed_stations: tuple[str, ...] = STATIONS
-    severity_stations: tuple[str, ...] = ("bearing_a", "bearing_d")
-    samples_per_rev: int = 128
-    window_revolutions: int = 32
-    update_period_s: float = 0.5
-    buffer_s: float = 8.0
-    keyphasor_delay_samples: float = 0.5
-    keyphasor_timeout_s: float = 1.0
-    probe_range_um: float = 10_000.0
-    flatline_std_um: float = 1e-3
-    flatline_window_s: float = 0.2
-    max_nan_fraction: float = 0.01
-    fault_hold_s: float = 1.0
-    first_natural_hz: float | None = None
-    learn_first_natural: bool = True
-    rub_clearance_um: float | None = None
-    alert_um: float | None = None
-    danger_um: float | None = None
-    debounce_windows: int = 3
-    history_s: float = 30.0
-    history_min_amplitude_um: float = 2.0
-    spectrum_max_hz: float = 1000.0
-    max_spectrum_points: int = 4096
+    monitored_station: str = setting(
+        "disk_c", "-", "plane whose full spectrum is judged for whirl/whip and published",
+        choices=STATIONS)
+    analysed_stations: tuple[str, ...] = setting(
+        STATIONS, "-", "planes analysed each window", choices=STATIONS, parameter=False)
+    severity_stations: tuple[str, ...] = setting(
+        ("bearing_a", "bearing_d"), "-", "planes judged against the vibration zones",
+        choices=STATIONS, parameter=False)
+    samples_per_rev: int = setting(128, "-", "order-tracking samples per revolution "
+                                   "(× W ≤ 65536)", 16, 1024)
+    window_revolutions: int = setting(32, "rev", "revolutions W per analysis window; order "
+                                      "resolution 1/W", 4, 256)
+    update_period_s: float = setting(0.5, "s", "stream (sim) time between two assessments",
+                                     0.01, 60.0)
+    buffer_s: float = setting(8.0, "s", "stream time kept (and replayed after a settings "
+                              "change)", 0.5, 120.0, parameter=False)
+    keyphasor_delay_samples: float = setting(0.5, "sample", "delay of the keyphasor pulse "
+                                             "behind the mark", 0.0, 2.0, parameter=False)
+    keyphasor_timeout_s: float = setting(1.0, "s", "no keyphasor pulse (or no data) for longer "
+                                         "than this, and the window, is STALE", 0.01, 60.0)
+    probe_range_um: float = setting(10_000.0, "µm", "linear range of the probes; beyond it a "
+                                    "probe is not OK", 0.0, 1e5, low_open=True)
+    flatline_std_um: float = setting(1e-3, "µm", "standard deviation below which a probe is "
+                                     "flat-lined", 0.0, 100.0, parameter=False)
+    flatline_window_s: float = setting(0.2, "s", "stretch over which flat-lining is judged",
+                                       0.001, "buffer_s", parameter=False)
+    max_nan_fraction: float = setting(0.01, "-", "fraction of NaN samples a probe may have and "
+                                      "stay OK", 0.0, 1.0, parameter=False)
+    fault_hold_s: float = setting(1.0, "s", "how long a probe fault is held after it clears",
+                                  0.001, "buffer_s", parameter=False)
+    first_natural_hz: float | None = setting(
+        None, "Hz", "first natural frequency f_n, the oil whip reference; 0 = learn it from a "
+        "run-up (1X Bode plot)", 0.0, 1000.0, low_open=True)
+    learn_first_natural: bool = setting(True, "-", "learn f_n from a run-up when "
+                                        "first_natural_hz is 0")
+    rub_clearance_um: float | None = setting(
+        None, "µm", "radial rotor-stator clearance at the disks; 0 = unknown (near-clearance "
+        "rub indicator off)", 0.0, 1e5, low_open=True)
+    alert_um: float | None = setting(None, "µm pk-pk", "Alert set-point of peak-to-peak "
+                                     "displacement (with danger_um); 0 = ISO 7919-3 zones",
+                                     0.0, 1e5, low_open=True)
+    danger_um: float | None = setting(None, "µm pk-pk", "Danger set-point of peak-to-peak "
+                                      "displacement (with alert_um); 0 = ISO 7919-3 zones",
+                                      0.0, 1e5, low_open=True)
+    debounce_windows: int = setting(3, "-", "consecutive windows that must agree before a "
+                                    "condition appears or clears", 1, 100)
+    history_s: float = setting(30.0, "s", "stream time over which the sub-synchronous line's "
+                               "trend is judged", 1.0, 3600.0)
+    history_min_amplitude_um: float = setting(2.0, "µm", "smallest line kept in the trend "
+                                              "history", 0.0, 1e4, parameter=False)
+    spectrum_max_hz: float = setting(1000.0, "Hz", "published spectrum covers "
+                                     "-spectrum_max_hz..+spectrum_max_hz", 1.0, 1e5)
+    max_spectrum_points: int = setting(4096, "-", "most bins of the published spectrum",
+                                       256, 65536, parameter=False)
     rules: RuleThresholds = field(default_factory=RuleThresholds)
 
     def validate(self) -> None:
         """Raise SettingsError naming the first field that is wrong."""
         o = "DiagnosticsSettings"
-        check_choice(o, "monitored_station", self.monitored_station, STATIONS)
-        for name in ("analysed_stations", "severity_stations"):
-            value = getattr(self, name)
-            if not isinstance(value, tuple) or not value:
-                raise SettingsError(f"{o}.{name} = {value!r} is not a non-empty tuple of stations")
-            for station in value:
-                check_choice(o, name, station, STATIONS)
+        validate_fields(self)
         for name, value in (("monitored_station", (self.monitored_station,)),
                             ("severity_stations", self.severity_stations),
                             ("rules.rub_stations", self.rules.rub_stations)):
@@ -97,37 +121,16 @@ class DiagnosticsSettings:
             if missing:
                 raise SettingsError(f"{o}.{name} = {value!r}: {', '.join(missing)} not in "
                                     f"analysed_stations {self.analysed_stations!r}")
-        check_number(o, "samples_per_rev", self.samples_per_rev, 16, 1024, integer=True)
-        check_number(o, "window_revolutions", self.window_revolutions, 4, 256, integer=True)
+        if not self.analysed_stations or not self.severity_stations:
+            raise SettingsError(f"{o}.analysed_stations and severity_stations must not be empty")
         if self.samples_per_rev * self.window_revolutions > 65536:
             raise SettingsError(f"{o}.samples_per_rev × window_revolutions = "
                                 f"{self.samples_per_rev * self.window_revolutions} exceeds 65536 points")
-        check_number(o, "update_period_s", self.update_period_s, 0.01, 60.0)
-        check_number(o, "buffer_s", self.buffer_s, 0.5, 120.0)
-        check_number(o, "keyphasor_delay_samples", self.keyphasor_delay_samples, 0.0, 2.0)
-        check_number(o, "keyphasor_timeout_s", self.keyphasor_timeout_s, 0.01, 60.0)
-        check_number(o, "probe_range_um", self.probe_range_um, 0.0, 1e5, low_open=True)
-        check_number(o, "flatline_std_um", self.flatline_std_um, 0.0, 100.0)
-        check_number(o, "flatline_window_s", self.flatline_window_s, 0.001, self.buffer_s)
-        check_number(o, "max_nan_fraction", self.max_nan_fraction, 0.0, 1.0)
-        check_number(o, "fault_hold_s", self.fault_hold_s, 0.001, self.buffer_s)
-        check_number(o, "first_natural_hz", self.first_natural_hz, 0.0, 1000.0, low_open=True,
-                     optional=True)
-        if not isinstance(self.learn_first_natural, bool):
-            raise SettingsError(f"{o}.learn_first_natural = {self.learn_first_natural!r} is not a bool")
-        check_number(o, "rub_clearance_um", self.rub_clearance_um, 0.0, 1e5, low_open=True, optional=True)
-        check_number(o, "alert_um", self.alert_um, 0.0, 1e5, low_open=True, optional=True)
-        check_number(o, "danger_um", self.danger_um, 0.0, 1e5, low_open=True, optional=True)
         if (self.alert_um is None) != (self.danger_um is None):
             raise SettingsError(f"{o}.alert_um = {self.alert_um!r} and danger_um = {self.danger_um!r}: "
                                 "give both set-points or neither (neither = ISO 7919-3 zones)")
         if self.alert_um is not None:
             check_order(o, "alert_um", self.alert_um, "danger_um", self.danger_um)
-        check_number(o, "debounce_windows", self.debounce_windows, 1, 100, integer=True)
-        check_number(o, "history_s", self.history_s, 1.0, 3600.0)
-        check_number(o, "history_min_amplitude_um", self.history_min_amplitude_um, 0.0, 1e4)
-        check_number(o, "spectrum_max_hz", self.spectrum_max_hz, 1.0, 1e5)
-        check_number(o, "max_spectrum_points", self.max_spectrum_points, 256, 65536, integer=True)
         if not isinstance(self.rules, RuleThresholds):
             raise SettingsError(f"{o}.rules = {self.rules!r} is not a RuleThresholds")
         self.rules.validate()

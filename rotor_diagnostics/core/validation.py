@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
+from dataclasses import dataclass
 from typing import Any, Iterable
 
 
@@ -49,3 +51,73 @@ def check_order(owner: str, low_name: str, low: float, high_name: str, high: flo
     if not low < high:
         raise SettingsError(f"{owner}.{low_name} = {low:g} must be below "
                             f"{owner}.{high_name} = {high:g}")
+
+
+# --------------------------------------------------------------------------- settings tables
+#: Key of a dataclass field's metadata that holds its `Setting`.
+SETTING = "setting"
+
+
+@dataclass(frozen=True)
+class Setting:
+    """What one settings field allows and means: the single source of its range and text.
+
+    Validation (`validate_fields`), the nodes' parameter descriptors and docs/interfaces.md
+    are all generated from these. `low`/`high` may name another field of the same settings
+    (a bound that depends on it); `choices` lists the allowed strings of a text field (or of
+    each item of a tuple field). A field whose default is None is optional (0 on ROS).
+    """
+
+    unit: str
+    text: str
+    low: float | str | None = None
+    high: float | str | None = None
+    low_open: bool = False
+    choices: tuple[str, ...] = ()
+    parameter: bool = True
+
+
+def setting(default: Any, unit: str, text: str, low: float | str | None = None,
+            high: float | str | None = None, *, low_open: bool = False,
+            choices: Iterable[str] = (), parameter: bool = True) -> Any:
+    """A dataclass field with its `Setting` (see there); `parameter=False` keeps it off ROS."""
+    meta = {SETTING: Setting(unit, text, low, high, low_open, tuple(choices), parameter)}
+    return dataclasses.field(default=default, metadata=meta)
+
+
+def settings_of(cls: type) -> list[tuple[dataclasses.Field, Setting]]:
+    """The fields of a settings dataclass that carry a `Setting`, in declaration order."""
+    return [(f, f.metadata[SETTING]) for f in dataclasses.fields(cls) if SETTING in f.metadata]
+
+
+def static_bound(cls: type, bound: float | str | None, side: str) -> float | None:
+    """A bound as a number: a bound naming another field takes that field's own bound."""
+    while isinstance(bound, str):
+        bound = getattr(dict((f.name, s) for f, s in settings_of(cls))[bound], side)
+    return bound
+
+
+def validate_fields(obj: Any) -> None:
+    """Check every `Setting` field of a settings dataclass instance against its table entry.
+
+    Raises:
+        SettingsError: naming the first field that is wrong, its value and the allowed range.
+    """
+    owner = type(obj).__name__
+    for f, s in settings_of(type(obj)):
+        value = getattr(obj, f.name)
+        if s.choices:
+            items = value if isinstance(f.default, tuple) else (value,)
+            if isinstance(f.default, tuple) and not isinstance(value, tuple):
+                raise SettingsError(f"{owner}.{f.name} = {value!r} is not a tuple of "
+                                    f"{', '.join(s.choices)}")
+            for item in items:
+                check_choice(owner, f.name, item, s.choices)
+        elif isinstance(f.default, bool):
+            if not isinstance(value, bool):
+                raise SettingsError(f"{owner}.{f.name} = {value!r} is not a bool")
+        else:
+            low = getattr(obj, s.low) if isinstance(s.low, str) else s.low
+            high = getattr(obj, s.high) if isinstance(s.high, str) else s.high
+            check_number(owner, f.name, value, low, high, low_open=s.low_open,
+                         integer=isinstance(f.default, int), optional=f.default is None)

@@ -36,6 +36,11 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
 
+from rotor_diagnostics.core.loader import ClassifierSpecError
+from rotor_diagnostics.core.monitor import ClassifierHealth, Monitor, classifier_factory
+from rotor_diagnostics.core.parameters import ParamsFileError, node_values, parameter_text, \
+    parameters_from_file, settings_from_parameters
+from rotor_diagnostics.core.validation import SettingsError
 from rotor_diagnostics.bags.errors import BagDamaged, BagError
 from rotor_diagnostics.bags import CLOCK_TOPIC, PROBES_TOPIC, BagReader, decode_probe_block
 from rotor_diagnostics.core.progress import ProgressLine
@@ -174,81 +179,28 @@ def make_pipeline() -> Pipeline:
     return DiagnosticsPipeline(DiagnosticsSettings())
 
 
-class ParamsFileError(ValueError):
-    """A parameters file that cannot be read or holds values the node would refuse."""
-
-
-def _applies(key: str, node_name: str) -> bool:
-    """Whether a parameters-file section reaches a node named `node_name` in the root
-    namespace, as rcl matches it: `/**`, `/**/name`, `/*`, `/name` and `name` do; `/*/name`
-    (one namespace level) and other nodes' sections do not."""
-    parts = [p for p in key.split("/") if p]
-    if not parts:
-        return False
-    *namespace, name = parts
-    return name in (node_name, "*", "**") and all(p == "**" for p in namespace)
-
-
-def _flatten(values: dict[str, Any], prefix: str = "") -> dict[str, Any]:
-    flat: dict[str, Any] = {}
-    for key, value in values.items():
-        name = f"{prefix}{key}"
-        if isinstance(value, dict):
-            flat.update(_flatten(value, name + "."))
-        else:
-            flat[name] = value
-    return flat
-
-
-def parameters_from_file(path: Path | str, node_name: str = "rotor_diagnostics") -> dict[str, Any]:
-    """The parameters a ROS 2 parameters file gives the node (later sections win).
-
-    Raises:
-        ParamsFileError: the file cannot be read or is not a parameters file.
-    """
-    import yaml
-    try:
-        data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
-    except (OSError, yaml.YAMLError) as exc:
-        raise ParamsFileError(f"--params-file {path}: {exc}") from None
-    if not isinstance(data, dict):
-        raise ParamsFileError(f"--params-file {path}: not a ROS 2 parameters file")
-    values: dict[str, Any] = {}
-    for key, section in data.items():
-        if _applies(str(key), node_name) and isinstance(section, dict):
-            params = section.get("ros__parameters")
-            if isinstance(params, dict):
-                values.update(_flatten(params))
-    return values
-
-
 def make_configured_pipeline(params_file: Path | str) -> Pipeline:
     """The live node's pipeline (settings and guarded classifier) for a parameters file.
 
-    Names the node does not declare are ignored, as the node ignores them, with a line on
+    Parameters the node does not have are ignored, as the node ignores them, with a note on
     stderr.
 
     Raises:
         ParamsFileError: the file cannot be read, a value is out of range, or the classifier
             cannot be loaded (what would stop the node at start-up).
     """
-    from rotor_diagnostics.ros.node import ALL_PARAMETERS, ClassifierHealth, StartupError, \
-        build_pipeline, parameter_text, settings_from_parameters
-    from rotor_diagnostics.core.validation import SettingsError
-    given = parameters_from_file(params_file)
-    known = {p.name: p.default for p in ALL_PARAMETERS}
-    unknown = sorted(set(given) - set(known))
+    values, unknown = node_values(parameters_from_file(params_file))
     if unknown:  # the node ignores them too (it declares its parameters, allows no others)
         print(f"replay: --params-file {params_file}: ignoring {', '.join(unknown)} (not "
               "parameters of the diagnostics node)", file=sys.stderr)
-    values = dict(known, **{k: v for k, v in given.items() if k in known})
     try:
         settings = settings_from_parameters(values)
-        return build_pipeline(settings, str(values["classifier"]), ClassifierHealth())
+        return Monitor(settings, classifier_factory(str(values["classifier"]),
+                                                    ClassifierHealth())).pipeline
     except SettingsError as exc:
         raise ParamsFileError(f"--params-file {params_file}: parameter {parameter_text(exc)}") \
             from None
-    except StartupError as exc:
+    except ClassifierSpecError as exc:
         raise ParamsFileError(f"--params-file {params_file}: {exc}") from None
 
 

@@ -68,7 +68,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Float64MultiArray, String
 
-from rotor_diagnostics.core.conditions import CONDITIONS, NORMAL, OIL_WHIP, OIL_WHIRL, UNKNOWN, join_conditions, split_condition
+from rotor_diagnostics.core.conditions import NORMAL, OIL_WHIP, OIL_WHIRL, UNKNOWN, join_conditions, split_condition
 from rotor_diagnostics.core.stream import STATIONS, LayoutError, decode_message
 
 PACKAGE = "rotor_monitoring"

@@ -6,7 +6,7 @@ Runs every scenario of the matrix (default: the shipped `config/fault_matrix.yam
 the rig simulator and the diagnostics pipeline, prints the confusion matrix, per-class
 precision and recall, detection latency, false alarms per hour on healthy runs and the
 targets with PASS/FAIL. Exit status 0 when every target passes, 1 when one fails, 2 for bad
-arguments (one line on stderr saying which). Definitions: `rotor_rig_sim.tools.fault_matrix`
+arguments (one line on stderr saying which). Definitions: `rotor_rig_sim.tools.matrix`
 and docs/evaluate.md.
 
 **Your own classifier.** `--classifier` takes `package.module:name` (importable) or
@@ -32,13 +32,14 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from pathlib import Path
 from typing import NoReturn, Sequence
 
-from rotor_rig_sim.tools.fault_matrix import (DEFAULT_MATRIX, ClassifierSpecError, MatrixError,
-                                            ScenarioRunError, load_classifier_spec, load_matrix,
-                                            run_matrix)
+from rotor_diagnostics.core.loader import ClassifierSpecError
+from rotor_diagnostics.core.monitor import classifier_factory
+from rotor_diagnostics.core.progress import ProgressLine
+from rotor_rig_sim.tools.matrix import DEFAULT_MATRIX, MatrixError, ScenarioRunError, load_matrix, \
+    run_matrix
 
 
 class _Parser(argparse.ArgumentParser):
@@ -86,7 +87,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         matrix = load_matrix(args.matrix)
         if args.only:
             matrix = matrix.select(args.only)
-        load_classifier_spec(args.classifier)
+        classifier_factory(args.classifier or "")
     except (MatrixError, ClassifierSpecError) as error:
         parser.error(str(error))
     if args.report is not None:
@@ -94,11 +95,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         if not folder.is_dir():
             parser.error(f"--report {args.report}: folder {folder} does not exist")
 
-    def progress(line: str) -> None:
-        print(line, file=sys.stderr, flush=True)
-
     try:
-        result = run_matrix(matrix, classifier=args.classifier, jobs=args.jobs, progress=progress)
+        result = run_matrix(matrix, classifier=args.classifier, jobs=args.jobs,
+                            progress=ProgressLine("scenarios"))
     except ScenarioRunError as error:
         parser.error(str(error))
     print(result.table())

@@ -1,0 +1,141 @@
+"""A pipeline that can be reconfigured while it runs: the node, `replay` and the fault matrix.
+
+`Monitor` keeps the blocks of the last `buffer_s` seconds; `reconfigure(settings)` builds a
+new pipeline and classifier and replays those blocks into it, so the next assessment follows
+at once and equals what the new settings would have given over that stretch. It is the one
+implementation of "a live parameter changed" for every caller.
+"""
+
+from __future__ import annotations
+
+import copy
+from collections import deque
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+
+from rotor_diagnostics.core.classifier import Classifier, RuleClassifier, RuleThresholds, Verdict, \
+    as_classifier, check_verdict
+from rotor_diagnostics.core.loader import ClassifierSpecError, load_classifier_object
+from rotor_diagnostics.core.pipeline import Assessment, DiagnosticsPipeline, DiagnosticsSettings
+from rotor_diagnostics.core.stream import ProbeBlock
+
+#: Builds the classifier for a pipeline from its rule thresholds.
+ClassifierFactory = Callable[[RuleThresholds], Classifier]
+
+
+class ClassifierHealth:
+    """Failures of the classifier since the monitor started (kept across rebuilds)."""
+
+    def __init__(self) -> None:
+        self.errors = 0
+        self.last_error = ""
+        self.last_failed_window_s: float | None = None
+
+    def failed(self, window_end_s: float, error: str) -> None:
+        self.errors += 1
+        self.last_error = error
+        self.last_failed_window_s = window_end_s
+
+
+class GuardedClassifier:
+    """Runs a classifier so that whatever it raises or returns wrongly makes the window
+    `unknown` (and is counted in `health`) instead of stopping the pipeline."""
+
+    def __init__(self, inner: Classifier, label: str, health: ClassifierHealth) -> None:
+        self.inner = inner
+        self.label = label
+        self.health = health
+
+    def update(self, features) -> Verdict:
+        try:
+            verdict = check_verdict(self.inner.update(features))
+        except Exception as error:  # noqa: BLE001 (a user's code: anything may come)
+            text = f"{type(error).__name__}: {error}"
+            self.health.failed(features.time_s, text)
+            return Verdict.unknown(f"classifier {self.label} failed: {text}")
+        return verdict
+
+
+def classifier_factory(classifier: Any = "", health: ClassifierHealth | None = None
+                       ) -> ClassifierFactory:
+    """A factory of fresh classifiers: the shipped rules (empty or None), a spec
+    (`module:name`, `file.py:name`) or a classifier object (function, class or instance).
+
+    A spec is loaded once, here; each call adapts a fresh copy, so no state passes from one
+    pipeline (or scenario) to the next. With `health`, each classifier is guarded.
+
+    Raises:
+        ClassifierSpecError: the spec cannot be loaded, or the classifier cannot be built.
+    """
+    obj = load_classifier_object(classifier) if isinstance(classifier, str) and classifier \
+        else classifier or None
+    spec = classifier if isinstance(classifier, str) else getattr(obj, "__name__", repr(obj))
+
+    def make(rules: RuleThresholds) -> Classifier:
+        fresh = obj if obj is None or isinstance(obj, type) or \
+            not callable(getattr(obj, "update", None)) else copy.deepcopy(obj)
+        inner = RuleClassifier(rules) if fresh is None else as_classifier(fresh, rules)
+        return GuardedClassifier(inner, spec or "rules", health) if health is not None else inner
+
+    try:
+        make(RuleThresholds())  # a class that cannot be built fails here, at start-up
+    except Exception as error:  # noqa: BLE001 (construction of user code)
+        raise ClassifierSpecError(f"classifier {spec!r}: building it failed: "
+                                  f"{type(error).__name__}: {error}") from error
+    return make
+
+
+class Monitor:
+    """A `DiagnosticsPipeline` plus the recent blocks it needs to be rebuilt.
+
+    Args:
+        settings: validated settings.
+        make_classifier: see `classifier_factory`.
+    """
+
+    def __init__(self, settings: DiagnosticsSettings, make_classifier: ClassifierFactory) -> None:
+        self.make_classifier = make_classifier
+        self.pipeline = DiagnosticsPipeline(settings, make_classifier(settings.rules))
+        self.recent: deque[ProbeBlock] = deque()
+
+    @property
+    def settings(self) -> DiagnosticsSettings:
+        return self.pipeline.settings
+
+    def process(self, block: ProbeBlock) -> Assessment | None:
+        """Keep `block` among the recent ones and feed it to the pipeline."""
+        self._remember(block)
+        return self.pipeline.process(block)
+
+    def reconfigure(self, settings: DiagnosticsSettings,
+                    on_error: Callable[[Exception], None] | None = None) -> Assessment | None:
+        """Rebuild the pipeline with `settings`, replay the recent blocks; the latest assessment.
+
+        `on_error` receives an exception the pipeline raises on a replayed block (that block
+        is then skipped); without it, the exception propagates.
+        """
+        self.pipeline = DiagnosticsPipeline(settings, self.make_classifier(settings.rules))
+        latest = None
+        for block in self.recent:
+            try:
+                result = self.pipeline.process(block)
+            except Exception as error:  # noqa: BLE001 (the caller decides)
+                if on_error is None:
+                    raise
+                on_error(error)
+                continue
+            latest = result if result is not None else latest
+        return latest
+
+    def _remember(self, block: ProbeBlock) -> None:
+        recent = self.recent
+        if recent and block.n_samples and recent[-1].n_samples and \
+                block.time_s[0] < recent[-1].time_s[0]:
+            recent.clear()  # the stream restarted: older blocks belong to another run
+        recent.append(block)
+        if block.n_samples and np.isfinite(block.time_s[-1]):
+            horizon = block.time_s[-1] - self.settings.buffer_s
+            while len(recent) > 1 and not (recent[0].n_samples and recent[0].time_s[-1] >= horizon):
+                recent.popleft()

@@ -1,0 +1,163 @@
+"""Runs the fault matrix: each scenario through the simulator and a monitor, every window labelled.
+
+Scenarios run in parallel processes (spawn-safe top-level functions); no ROS graph is
+involved, and each scenario's seed makes its run deterministic.
+"""
+
+from __future__ import annotations
+
+import math
+import multiprocessing
+import os
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from dataclasses import replace
+from typing import Any, Callable
+
+from rotor_diagnostics.core.monitor import Monitor, classifier_factory
+from rotor_diagnostics.core.pipeline import Assessment
+from rotor_diagnostics.core.scoring import EvaluationResult, ScenarioRun, WindowRecord, score
+from rotor_rig_sim.core.config import load_config
+from rotor_rig_sim.core.scenario import ScenarioPlayer, scenario_from_dict
+from rotor_rig_sim.core.simulator import LiveParameters, RigSimulator, validate_change
+from rotor_rig_sim.tools.matrix.schema import FaultMatrix, MatrixScenario, ScenarioRunError, \
+    diagnostics_settings
+from rotor_rig_sim.tools.matrix.truth import TruthTracker, linear_threshold_rpm
+
+def _evidence(assessment: Assessment) -> str:
+    """A compact line of the classifier's evidence (its findings' messages)."""
+    parts = [f.message for f in assessment.verdict.findings]
+    if assessment.verdict.unknown_reason:
+        parts.append(assessment.verdict.unknown_reason)
+    return " | ".join(parts)[:400]
+
+
+def run_scenario(matrix: FaultMatrix, scenario: MatrixScenario, classifier: Any = None) -> ScenarioRun:
+    """Run one scenario through the simulator and a fresh pipeline; label every window.
+
+    Args:
+        matrix: for the rig entry and the block size.
+        scenario: the scenario.
+        classifier: a spec or classifier object (see `classifier_factory`); None = the rules.
+    """
+    began = time.perf_counter()
+    rig = matrix.rigs[scenario.rig]
+    config = load_config(rig.config_path)
+    settings = diagnostics_settings(rig.diagnostics, scenario.diagnostics)
+    threshold = rig.truth.threshold_rpm if rig.truth.threshold_rpm is not None \
+        else linear_threshold_rpm(config, rig.config_path)
+    params = LiveParameters.from_config(config)
+    start = dict(scenario.start)
+    if not math.isnan(scenario.noise_um):
+        start["probe_noise_um"] = scenario.noise_um
+    params = validate_change(params, start)
+    if rig.tell_rub_clearance and "rub_clearance_um" not in scenario.diagnostics:
+        # The operator configures the gap they set at the start of the run.
+        settings = replace(settings, rub_clearance_um=params.rub_clearance * 1e6)
+    sim = RigSimulator(config, params, seed=scenario.seed)
+    if scenario.from_rest:
+        sim.reset(at_speed=False)
+    monitor = Monitor(settings, classifier_factory(classifier))
+    tracker = TruthTracker(rig.truth, config.bearing.clearance_m, threshold, settings.buffer_s + 1.0)
+    player = ScenarioPlayer(scenario_from_dict({
+        "name": scenario.name,
+        "steps": [{"at_s": t, "set": dict(c)} for t, c in scenario.steps] or
+                 [{"at_s": 0.0, "set": {"speed_rpm": params.speed_rpm}}]}))
+    n = matrix.block_samples
+    revolutions = 0.0
+    windows: list[WindowRecord] = []
+    tell = rig.tell_rub_clearance and "rub_clearance_um" not in scenario.diagnostics
+    while sim.time_s < scenario.end_s - 1e-9:
+        for step in player.due(sim.time_s):
+            sim.set_parameters(**step.changes)
+            if tell and "rub_clearance" in step.changes:
+                # The operator tells the monitor the new gap, as `ros2 param set` does on the
+                # node: a new pipeline and classifier, the last buffer_s of blocks replayed.
+                monitor.reconfigure(replace(monitor.settings,
+                                            rub_clearance_um=step.changes["rub_clearance"] * 1e6))
+        block, state = sim.advance(n)
+        tracker.add(block.time_s, sim.last_positions_m, state.speed_rpm, state.rub_contact_fraction)
+        revolutions += float(block.keyphasor.sum())
+        assessment = monitor.process(block)
+        if assessment is None:
+            continue
+        feats = assessment.features
+        if feats is not None:
+            span = (feats.start_time_s, feats.time_s)
+        else:
+            span = (assessment.time_s - 1.0, assessment.time_s)
+        truth = tracker.label(*span)
+        wrong = feats is not None and (assessment.condition != truth.condition)
+        windows.append(WindowRecord(
+            time_s=float(assessment.time_s), revolutions=revolutions, reported=assessment.condition,
+            has_features=feats is not None, truth=truth.condition, transition=truth.transition,
+            speed_rpm=truth.speed_rpm, contact_fraction=truth.contact_fraction,
+            subsync_hz=truth.subsync_hz, subsync_ratio=truth.subsync_ratio,
+            evidence=_evidence(assessment) if wrong else "", window_start_s=float(span[0]),
+            window_end_s=float(span[1])))
+    return ScenarioRun(scenario.name, scenario.rig, scenario.healthy, scenario.end_s, scenario.noise_um,
+                       tuple(windows), time.perf_counter() - began, threshold, scenario.description)
+
+
+def _run_guarded(matrix: FaultMatrix, scenario: MatrixScenario, spec: str | None) -> ScenarioRun:
+    try:
+        return run_scenario(matrix, scenario, spec)
+    except Exception as error:  # noqa: BLE001 (user classifiers: name the scenario, keep one line)
+        raise ScenarioRunError(f"scenario {scenario.name} with classifier {spec or 'rules (default)'} "
+                               f"failed: {type(error).__name__}: {error}") from None
+
+
+def _run_job(job: tuple[FaultMatrix, MatrixScenario, str | None]) -> ScenarioRun:
+    """Process-pool entry point (top level, so it works with the spawn start method)."""
+    matrix, scenario, spec = job
+    return _run_guarded(matrix, scenario, spec)
+
+
+def run_matrix(matrix: FaultMatrix, classifier: str | None = None, jobs: int | None = None,
+               progress: Callable[[int, int, str], None] | None = None) -> EvaluationResult:
+    """Run every scenario of `matrix` and score the classifier named by `classifier`.
+
+    Args:
+        matrix: the (possibly `select`-ed) matrix.
+        classifier: `module:name` or `file.py:name`; None = the package's rules.
+        jobs: worker processes (default: the CPU count); 1 runs in this process.
+        progress: called as progress(done, total, note) after each scenario (a `ProgressLine`).
+
+    Raises:
+        ClassifierSpecError: the classifier cannot be loaded (checked before any run).
+        ScenarioRunError: a scenario failed (the classifier raised or returned no Verdict).
+    """
+    classifier_factory(classifier or "")  # a spec that cannot be loaded fails before any run
+    jobs = max(1, min(jobs or os.cpu_count() or 1, len(matrix.scenarios)))
+    began = time.perf_counter()
+    # Longest first, so the last scenario to start is a short one.
+    order = sorted(matrix.scenarios, key=lambda s: -s.end_s)
+    runs: dict[str, ScenarioRun] = {}
+    total = len(order)
+
+    def report(run: ScenarioRun) -> None:
+        if progress is not None:
+            progress(len(runs), total, f"{run.name}: {run.duration_s:g} s sim in {run.wall_s:.1f} s")
+
+    if jobs == 1:
+        for scenario in order:
+            run = _run_guarded(matrix, scenario, classifier)
+            runs[run.name] = run
+            report(run)
+    else:
+        context = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+            futures = [pool.submit(_run_job, (matrix, s, classifier)) for s in order]
+            try:
+                for future in as_completed(futures):
+                    run = future.result()
+                    runs[run.name] = run
+                    report(run)
+            except BaseException:
+                for future in futures:
+                    future.cancel()
+                raise
+    ordered = [runs[s.name] for s in matrix.scenarios]
+    return score(ordered, matrix.grace_revolutions, classifier=classifier or "rules (default)",
+                 matrix_name=matrix.name, wall_s=time.perf_counter() - began, jobs=jobs)
+
