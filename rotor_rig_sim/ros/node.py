@@ -30,8 +30,7 @@ from dataclasses import replace
 import numpy as np
 from builtin_interfaces.msg import Time
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor, \
-    SetParametersResult
+from rcl_interfaces.msg import SetParametersResult
 from rclpy.clock import Clock, ClockType
 from rclpy.exceptions import ParameterException
 from rclpy.node import Node
@@ -41,14 +40,16 @@ from rosgraph_msgs.msg import Clock as ClockMsg
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension
 from std_srvs.srv import Trigger
 
+from rotor_diagnostics.core.parameters import ParameterSpec
 from rotor_diagnostics.ros.node_main import StartupError, run_node
+from rotor_diagnostics.ros.parameters import declare_error_text, descriptor, integers_as_doubles
+from rotor_rig_sim.core.parameters import LIVE_PARAMETERS, NODE_NAME, STARTUP_PARAMETERS
 from rotor_rig_sim.core.config import ConfigError, RigConfig, load_config, resolve_config_path
 from rotor_diagnostics.core.stream import SAMPLE_LABEL, ProbeBlock, encode
 from rotor_rig_sim.core.scenario import Scenario, ScenarioPlayer, ScenarioStep, load_scenario
 from rotor_rig_sim.core.simulator import LIMITS, LiveParameters, ParameterError, RigSimulator, RigState, \
     validate_change
 
-NODE_NAME = "rig_sim"
 STATUS_NAME = "rig_sim: state"
 
 #: Seconds of wall time one timer callback may integrate before services get a turn.
@@ -62,11 +63,10 @@ WARN_PERIOD_S = 10.0
 #: Shortest timer period (s): blocks due faster than this are batched per callback.
 MIN_TIMER_PERIOD_S = 1e-3
 
-BLOCK_PERIOD_RANGE_S = (1e-3, 0.1)   # ≤ 0.1 s keeps rotor/rig_state at ≥ 10 Hz of sim time
-SAMPLE_RATE_RANGE_HZ = (100.0, 1e6)  # as config.probes.sample_rate_hz
-REALTIME_FACTOR_RANGE = (0.0, 1000.0)
-SEED_RANGE = (0, 2**31 - 1)
 
+
+
+_STARTUP = {spec.name: spec for spec in STARTUP_PARAMETERS}
 
 
 class Pacer:
@@ -105,26 +105,6 @@ class Pacer:
         self._count += 1
 
 
-def _describe(name: str, description: str, *, read_only: bool = False,
-              double_range: tuple[float, float] | None = None,
-              integer_range: tuple[int, int] | None = None) -> ParameterDescriptor:
-    descriptor = ParameterDescriptor(name=name, description=description, read_only=read_only)
-    if double_range is not None:
-        descriptor.floating_point_range = [
-            FloatingPointRange(from_value=float(double_range[0]), to_value=float(double_range[1]),
-                               step=0.0)]
-    if integer_range is not None:
-        descriptor.integer_range = [
-            IntegerRange(from_value=integer_range[0], to_value=integer_range[1], step=1)]
-    return descriptor
-
-
-def _live_descriptor(name: str) -> ParameterDescriptor:
-    limit = LIMITS[name]
-    return _describe(name, f"{limit.description} [{limit.unit}], live",
-                     double_range=(limit.low, limit.high))
-
-
 def _value_text(value: object) -> str:
     if isinstance(value, bool):
         return "true" if value else "false"
@@ -145,10 +125,8 @@ class RigSimNode(Node):
         super().__init__(NODE_NAME, **kwargs)
         self._declare_startup_parameters()
         self._config = self._load_config()
-        self._sample_rate_hz = self._declare_double(
-            "sample_rate_hz", self._config.probes.sample_rate_hz,
-            _describe("sample_rate_hz", "probe sample rate [Hz], start-up only (default: the "
-                      "configuration's)", read_only=True, double_range=SAMPLE_RATE_RANGE_HZ))
+        self._sample_rate_hz = float(self._declare(_STARTUP["sample_rate_hz"],
+                                                   float(self._config.probes.sample_rate_hz)))
         if self._sample_rate_hz != self._config.probes.sample_rate_hz:
             self._config = replace(self._config, probes=replace(
                 self._config.probes, sample_rate_hz=self._sample_rate_hz))
@@ -188,44 +166,21 @@ class RigSimNode(Node):
             + (", publishing /clock" if self._publish_clock else ""))
 
     # --- start-up ----------------------------------------------------------------------
-    def _declare_double(self, name: str, default: float, descriptor: ParameterDescriptor) -> float:
-        return float(self._declare(name, float(default), descriptor))
-
-    def _declare(self, name: str, default: object, descriptor: ParameterDescriptor) -> object:
+    def _declare(self, spec: ParameterSpec, default: object) -> object:
         try:
-            return self.declare_parameter(name, default, descriptor).value
+            return self.declare_parameter(spec.name, default, descriptor(spec)).value
         except ParameterException as error:
-            text = str(error).removesuffix(f": {name}")  # rclpy appends the name
-            if "'INTEGER', expecting type 'DOUBLE'" in text:
-                text += f" (write it with a decimal point, e.g. {name}:=3000.0)"
-            raise StartupError(f"parameter {name}: {text}") from None
+            raise StartupError(declare_error_text(spec, str(error))) from None
 
     def _declare_startup_parameters(self) -> None:
-        self._config_file = str(self._declare(
-            "config_file", "test_rig.yaml",
-            _describe("config_file", "rig configuration YAML: a path, or the name of a shipped "
-                      "file in share/rotor_monitoring/config, start-up only", read_only=True)))
-        self._scenario_file = str(self._declare(
-            "scenario_file", "",
-            _describe("scenario_file", "scenario YAML of timed parameter changes (a path or a "
-                      "shipped name, e.g. paper_experiment_1); empty = none, start-up only",
-                      read_only=True)))
-        self._block_period_s = self._declare_double(
-            "block_period_s", 0.02,
-            _describe("block_period_s", "sim time per rotor/probes message [s], start-up only",
-                      read_only=True, double_range=BLOCK_PERIOD_RANGE_S))
-        self._seed = int(self._declare(
-            "seed", 0, _describe("seed", "seed of the probe noise [-], start-up only",
-                                 read_only=True, integer_range=SEED_RANGE)))
-        self._realtime_factor = self._declare_double(
-            "realtime_factor", 1.0,
-            _describe("realtime_factor", "sim seconds per wall second [-]: 1 = real time, "
-                      "0 = as fast as possible, start-up only", read_only=True,
-                      double_range=REALTIME_FACTOR_RANGE))
-        self._publish_clock = bool(self._declare(
-            "publish_clock", False,
-            _describe("publish_clock", "publish sim time on /clock [-], start-up only",
-                      read_only=True)))
+        values = {spec.name: self._declare(spec, spec.default)
+                  for spec in STARTUP_PARAMETERS if spec.default is not None}
+        self._config_file = str(values["config_file"])
+        self._scenario_file = str(values["scenario_file"])
+        self._block_period_s = float(values["block_period_s"])
+        self._seed = int(values["seed"])
+        self._realtime_factor = float(values["realtime_factor"])
+        self._publish_clock = bool(values["publish_clock"])
 
     def _load_config(self) -> RigConfig:
         try:
@@ -242,8 +197,8 @@ class RigSimNode(Node):
 
     def _declare_live_parameters(self) -> LiveParameters:
         defaults = LiveParameters.from_config(self._config)
-        values = {name: self._declare_double(name, getattr(defaults, name), _live_descriptor(name))
-                  for name in LIMITS}
+        values = {spec.name: float(self._declare(spec, float(getattr(defaults, spec.name))))
+                  for spec in LIVE_PARAMETERS}
         try:
             return validate_change(defaults, values)
         except ParameterError as error:
@@ -262,9 +217,7 @@ class RigSimNode(Node):
     # --- parameters ----------------------------------------------------------------------
     def _coerce_integers(self, parameters: list[Parameter]) -> list[Parameter]:
         """`ros2 param set /rig_sim speed_rpm 3000` sends an integer: take it as 3000.0."""
-        return [Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
-                if p.name in LIMITS and p.type_ == Parameter.Type.INTEGER else p
-                for p in parameters]
+        return integers_as_doubles(parameters, set(LIMITS))
 
     def _on_set_parameters(self, parameters: list[Parameter]) -> SetParametersResult:
         changes = {p.name: p.value for p in parameters if p.name in LIMITS}
