@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 from conftest import REPO_ROOT, subprocess_env
-from rotor_rig_sim.tools import bifurcation
-from rotor_rig_sim.analysis.sweep import SweepResult
+from rotor_rig_sim.analysis.result import SweepResult
+from rotor_rig_sim.tools import bifurcation, plots
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 TINY = ["--transient-revs", "10", "--revs", "24", "--steps-per-rev", "128", "--samples-per-rev", "16"]
@@ -107,17 +107,17 @@ def test_the_console_script_is_declared():
                           env=subprocess_env(), cwd=str(REPO_ROOT), timeout=60).returncode == 0
 
 
-def test_results_draw_themselves_with_labelled_axes(speed_run):
+def test_plot_sweep_draws_a_result_with_labelled_axes(speed_run):
     out, _, _ = speed_run
     result = SweepResult.load(out)
-    bifurcation_axes = result.plot("bifurcation").axes[0]
+    bifurcation_axes = plots.plot_sweep(result, "bifurcation").axes[0]
     assert bifurcation_axes.get_xlabel() == "speed (rad/s)"
     assert "µm" in bifurcation_axes.get_ylabel()
-    cascade_axes = result.plot("cascade", style="map", unit="rpm").axes[0]
+    cascade_axes = plots.plot_sweep(result, "cascade", style="map", unit="rpm").axes[0]
     assert cascade_axes.get_ylabel() == "speed (r/min)"
     assert "Hz" in cascade_axes.get_xlabel()
-    point = result.plot("point", point=1)
+    point = plots.plot_sweep(result, "point", point=1)
     assert len(point.axes) == 4
     assert "paper_rig" in point.get_suptitle()
     with pytest.raises(ValueError, match="unknown plot"):
-        result.plot("pie")
+        plots.plot_sweep(result, "pie")

@@ -10,8 +10,11 @@ import pytest
 
 from rotor_rig_sim.core.config import load_config
 from rotor_rig_sim.core.simulator import LiveParameters
-from rotor_rig_sim.analysis.sweep import (SweepError, SweepIncomplete, SweepResult, bands_of, classify_section,
-                                 oil_instability, run_sweep)
+from rotor_diagnostics.core.conditions import OIL_WHIP, OIL_WHIRL
+from rotor_rig_sim.analysis.instability import oil_instability
+from rotor_rig_sim.analysis.regimes import bands_of, classify_section
+from rotor_rig_sim.analysis.result import SweepError, SweepResult
+from rotor_rig_sim.analysis.sweep import SweepIncomplete, run_sweep
 
 C = 0.2e-3                  # bearing clearance used as the tolerance scale (m)
 GOLDEN = (math.sqrt(5.0) - 1.0) / 2.0
@@ -132,8 +135,8 @@ def test_a_line_that_follows_half_speed_is_whirl_and_a_locked_one_is_whip():
     sub_um = np.where(omegas < 600.0, 0.0, 200.0)                 # stable below 600 rad/s
     labels = oil_instability(synthetic_result(omegas, sub_hz, sub_um))
     assert all(label == "none" for label, w in zip(labels, omegas) if w < 600.0)
-    assert all(label == "whirl" for label, w in zip(labels, omegas) if 600.0 <= w < 950.0)
-    assert all(label == "whip" for label, w in zip(labels, omegas) if w > 1050.0)
+    assert all(label == OIL_WHIRL for label, w in zip(labels, omegas) if 600.0 <= w < 950.0)
+    assert all(label == OIL_WHIP for label, w in zip(labels, omegas) if w > 1050.0)
 
 
 # --- running, saving, resuming ----------------------------------------------------------------
@@ -240,7 +243,7 @@ def test_the_paper_rig_is_period_one_below_the_threshold_and_quasi_periodic_in_w
     """model.md: P1 at low speed; the ≈½X whirl of the middle band is a torus (two frequencies)."""
     result = run_sweep(paper_rig, live, "omega_rad_s", [300.0, 750.0], n_transient=250, n_keep=60)
     assert [r.label for r in result.regimes("disk_c")] == ["P1", "quasi-periodic"]
-    assert oil_instability(result) == ["none", "whirl"]
+    assert oil_instability(result) == ["none", OIL_WHIRL]
 
 
 def test_a_parameter_sweep_point_is_the_speed_run_with_that_value(paper_rig, live):

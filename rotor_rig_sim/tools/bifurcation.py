@@ -9,7 +9,7 @@ Runs the sweep (progress on stderr), prints the regime bands, and writes into DI
 bifurcation.png, cascade.png, point_<value>.png, sweep.npz, bifurcation.csv, regimes.csv.
 Speeds (--from/--to for a speed sweep, --at-speed, --points-figure) are in --unit; other
 swept values are SI (m, N/m). Rerunning the same command reuses the finished chunks in DIR.
-This module only parses arguments and calls `sweep` and `plots`.
+This module only parses arguments and calls `rotor_rig_sim.analysis` and `plots`.
 """
 
 from __future__ import annotations
@@ -17,7 +17,6 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-import time
 from dataclasses import fields
 from pathlib import Path
 
@@ -25,7 +24,10 @@ import numpy as np
 
 from rotor_rig_sim.core.config import ConfigError, load_config
 from rotor_rig_sim.core.simulator import LIMITS, LiveParameters, ParameterError, validate_change
-from rotor_rig_sim.analysis.sweep import SWEEPABLE, SweepError, SweepResult, instability_bands, run_sweep
+from rotor_diagnostics.core.progress import ProgressLine
+from rotor_rig_sim.analysis.instability import NO_INSTABILITY, instability_bands
+from rotor_rig_sim.analysis.result import SweepError, SweepResult
+from rotor_rig_sim.analysis.sweep import SWEEPABLE, run_sweep
 
 RPM_TO_RAD_S = math.pi / 30.0
 SWEEPS = ("speed", *SWEEPABLE)
@@ -138,39 +140,6 @@ def _values(args, config, live: LiveParameters) -> tuple[str, np.ndarray, float 
     return args.sweep, np.linspace(args.start, args.stop, args.points), _speed_si(args.at_speed, args.unit)
 
 
-class ProgressBar:
-    """A one-line progress bar on a stream (a line per 10 % when it is not a terminal)."""
-
-    def __init__(self, stream=sys.stderr, width: int = 30):
-        self.stream = stream
-        self.width = width
-        self.start = time.perf_counter()
-        self.first_done: int | None = None
-        self.tty = hasattr(stream, "isatty") and stream.isatty()
-        self.last_decile = -1
-
-    def __call__(self, done: int, total: int) -> None:
-        if self.first_done is None:
-            self.first_done = done
-            if done:
-                self.stream.write(f"reusing {done} of {total} points already computed\n")
-        elapsed = time.perf_counter() - self.start
-        new = done - self.first_done
-        rest = total - done
-        eta = f"ETA {elapsed / new * rest:5.0f} s" if new and rest else ""
-        filled = int(self.width * done / total) if total else self.width
-        line = f"[{'#' * filled}{'.' * (self.width - filled)}] {done}/{total} points  {elapsed:5.1f} s  {eta}"
-        if self.tty:
-            self.stream.write("\r" + line.ljust(78) + ("\n" if done == total else ""))
-        else:
-            decile = 10 * done // total if total else 10
-            if decile == self.last_decile:
-                return
-            self.last_decile = decile
-            self.stream.write(line.rstrip() + "\n")
-        self.stream.flush()
-
-
 def _where(axis, band) -> str:
     if band.points == 1:
         return f"{axis.format(band.start):>14}" + " " * 17
@@ -188,8 +157,8 @@ def describe_bands(result: SweepResult, station: str, unit: str) -> list[str]:
     out.append(f"oil-film instability at {station} (spectrum):")
     ratio = lines_.sub_ratio(result.omega_rad_s)
     for band in instability_bands(result, station, lines_):
-        text = f"  {_where(axis, band)} {band.label:<6}"
-        if band.label != "none":
+        text = f"  {_where(axis, band)} {band.label:<9}"
+        if band.label != NO_INSTABILITY:
             sl = slice(band.first, band.last + 1)
             text += (f" {lines_.sub_hz[sl].min():.1f}–{lines_.sub_hz[sl].max():.1f} Hz, "
                      f"{ratio[sl].min():.2f}–{ratio[sl].max():.2f}X, up to {lines_.sub_um[sl].max():.0f} µm")
@@ -241,7 +210,7 @@ def main(argv: list[str] | None = None) -> int:
         result = run_sweep(config, live, parameter, values, omega, n_transient=args.transient_revs,
                            n_keep=args.revs, steps_per_rev=args.steps_per_rev,
                            samples_per_rev=args.samples_per_rev, output_dir=output,
-                           progress=ProgressBar(), overwrite=args.overwrite)
+                           progress=ProgressLine("points"), overwrite=args.overwrite)
     except (ConfigError, ArgumentError, SweepError) as error:
         print(f"bifurcation: error: {' '.join(str(error).split())}", file=sys.stderr)
         return 2

@@ -28,11 +28,15 @@ from scipy.spatial import ConvexHull
 
 from rotor_rig_sim.core import linear
 from rotor_rig_sim.tools import plots
-from rotor_rig_sim.tools.bifurcation import ProgressBar
+from rotor_diagnostics.core.conditions import OIL_WHIP, OIL_WHIRL
+from rotor_diagnostics.core.progress import ProgressLine
 from rotor_rig_sim.core.config import RigConfig, load_config
 from rotor_rig_sim.core.scenario import load_scenario
 from rotor_rig_sim.core.simulator import LiveParameters
-from rotor_rig_sim.analysis.sweep import PERIODIC, RegimeBand, SweepResult, bands_of, has_subsynchronous, oil_instability, run_sweep
+from rotor_rig_sim.analysis.instability import NO_INSTABILITY, has_subsynchronous, oil_instability
+from rotor_rig_sim.analysis.regimes import PERIODIC, RegimeBand, bands_of
+from rotor_rig_sim.analysis.result import SweepResult
+from rotor_rig_sim.analysis.sweep import run_sweep
 
 RPM = math.pi / 30.0
 DOCS = Path(__file__).resolve().parents[2] / "docs"
@@ -196,14 +200,14 @@ def band_text(bands: list[RegimeBand], scale: float = 1.0, unit: str = "rad/s") 
 def oil_text(summary: Summary, scale: float = 1.0, unit: str = "rad/s") -> str:
     parts = []
     for band in bands_of(summary.oil, summary.values):
-        if band.label == "none":
+        if band.label == NO_INSTABILITY:
             continue
         sl = slice(band.first, band.last + 1)
         hz = summary.lines.sub_hz[sl]
         ratio = summary.lines.sub_ratio(summary.result.omega_rad_s)[sl]
         where = f"{band.start * scale:.0f}" if band.points == 1 else \
             f"{band.start * scale:.0f}–{band.end * scale:.0f}"
-        parts.append(f"{band.label} {where} {unit} ({hz.min():.1f}–{hz.max():.1f} Hz, "
+        parts.append(f"{band.label.removeprefix('oil_')} {where} {unit} ({hz.min():.1f}–{hz.max():.1f} Hz, "
                      f"{ratio.min():.2f}–{ratio.max():.2f}X, ≤ {summary.lines.sub_um[sl].max():.0f} µm)")
     return "; ".join(parts) or "none"
 
@@ -235,7 +239,7 @@ class Runner:
         result = run_sweep(config, live, "omega_rad_s", values, n_transient=self.settings.transient,
                            n_keep=keep or self.settings.keep, steps_per_rev=self.settings.steps_per_rev,
                            samples_per_rev=samples_per_rev, output_dir=self.work / key,
-                           progress=ProgressBar(), overwrite=True)
+                           progress=ProgressLine("points"), overwrite=True)
         result.save(self.work / key, station="disk_c")
         self.points += values.size
         self.reused += int(result.meta["reused_points"])
@@ -394,7 +398,7 @@ def simulation_rows(ctx: Context) -> list[Row]:
     # S2/S3 — period doubling. Rule: a Pn band (n > 1) of ≥ 2 points in 400–900 rad/s is needed.
     window = [b for b in base.bands if b.end >= 400.0 and b.start <= 900.0]
     doubled = [b for b in window if b.label in ("P2", "P4", "P8") and b.points >= 2]
-    radius = base.radius_below(base.onset("whirl") or PAPER_SPEEDS[1])
+    radius = base.radius_below(base.onset(OIL_WHIRL) or PAPER_SPEEDS[1])
     clear = (f"Below the whirl onset disk 2 stays within {radius:.0f} µm of the centre line, clear of the "
              f"{base.rub_clearance_m * 1e6:.0f} µm stator, so nothing can double the period.")
     hopf = ("P1 loses stability through a Hopf bifurcation of the oil film straight to a torus "
@@ -410,20 +414,20 @@ def simulation_rows(ctx: Context) -> list[Row]:
                     "locking of the whirl to a rational fraction of 1X; a single chaotic or P2 point at the "
                     "threshold is a transient that has not settled (growth is slowest there)."))
     # S4 — whirl ≈ ½X from ≈ 450 rad/s. Rule: ratio in 0.42–0.52 and onset error as S1.
-    whirl = base.onset("whirl")
-    ratio = base.ratio("whirl")
+    whirl = base.onset(OIL_WHIRL)
+    ratio = base.ratio(OIL_WHIRL)
     ratio_ok = 0.42 <= ratio[0] and ratio[1] <= 0.52
     onset_verdict = verdict_by_error(relative(whirl, 450.0))
     rows.append(Row("oil whirl (≈ ½X) from ≈ 450 rad/s",
                     f"forward whirl from {_r(whirl)} at {_range(ratio, '.2f', 'X')}, "
-                    f"up to {base.sub_max_um('whirl'):.0f} µm",
+                    f"up to {base.sub_max_um(OIL_WHIRL):.0f} µm",
                     onset_verdict if ratio_ok else "disagree",
                     "The ratio agrees; the onset is the oil-film threshold of our tuned rig "
                     f"(linear {_r(ctx.paper_threshold)}), higher than the paper's."))
     # S5 — whirl turns into whip locked at f0 near 1000 rad/s. Rule: onset within 15 %, frequency
     # within 15 % of the first natural frequency.
-    whip = base.onset("whip")
-    whip_hz = base.sub_hz("whip")
+    whip = base.onset(OIL_WHIP)
+    whip_hz = base.sub_hz(OIL_WHIP)
     fn = ctx.paper_fn_hz
     freq_ok = math.isfinite(whip_hz[0]) and abs(whip_hz[0] / fn - 1) <= 0.15 and abs(whip_hz[1] / fn - 1) <= 0.15
     rows.append(Row("the whirl turns into oil whip, locked at the first natural frequency, near 1000 rad/s",
@@ -453,8 +457,8 @@ def simulation_rows(ctx: Context) -> list[Row]:
                     "threshold points, and their number " +
                     ("rises" if counts[-1] > counts[0] else "does not fall steadily") + " with b3."))
     # S8 — larger b3: whirl weakened or gone, none below ≈ 1312 rad/s at 0.3 mm.
-    onsets = [s[k].onset("whirl") for k in ECCENTRICITY_CASES]
-    amps = [s[k].sub_max_um("whirl") for k in ECCENTRICITY_CASES]
+    onsets = [s[k].onset(OIL_WHIRL) for k in ECCENTRICITY_CASES]
+    amps = [s[k].sub_max_um(OIL_WHIRL) for k in ECCENTRICITY_CASES]
     gone_below = onsets[2] is None or onsets[2] >= 1312.0 * 0.85
     weakened = (onsets[2] or math.inf) > (onsets[0] or 0.0) or amps[2] < 0.9 * amps[0]
     rows.append(Row("larger b3: whirl weakened or gone (none below ≈ 1312 rad/s at 0.3 mm)",
@@ -464,8 +468,8 @@ def simulation_rows(ctx: Context) -> list[Row]:
                     f"Unbalance delays the whirl (onset {_r(onsets[0])} → {_r(onsets[2])}) and shrinks it "
                     f"({amps[0]:.0f} → {amps[2]:.0f} µm), but 0.3 mm does not suppress it below 1312 rad/s."))
     # S9 — larger b3: whip unchanged. Rule: onset within 10 %, start frequency within 5 % of b3 = 0.1.
-    whips = [s[k].onset("whip") for k in ECCENTRICITY_CASES]
-    whip_f = [s[k].sub_hz("whip")[0] for k in ECCENTRICITY_CASES]
+    whips = [s[k].onset(OIL_WHIP) for k in ECCENTRICITY_CASES]
+    whip_f = [s[k].sub_hz(OIL_WHIP)[0] for k in ECCENTRICITY_CASES]
     same = all(relative(w, whips[0]) <= 0.10 for w in whips) and \
         all(abs(f / whip_f[0] - 1) <= 0.05 for f in whip_f)
     rows.append(Row("larger b3: oil whip unchanged",
@@ -475,8 +479,8 @@ def simulation_rows(ctx: Context) -> list[Row]:
                     "" if same else "At the top speeds of the larger unbalances 1X dominates (≈ 1–2 mm) "
                     "and the whip line falls below 5 % of it."))
     # S10 — larger Kc: whirl weakened or gone. Rule: onset later or largest line ≥ 10 % smaller.
-    onsets = [s[k].onset("whirl") for k in STIFFNESS_CASES]
-    amps = [s[k].sub_max_um("whirl") for k in STIFFNESS_CASES]
+    onsets = [s[k].onset(OIL_WHIRL) for k in STIFFNESS_CASES]
+    amps = [s[k].sub_max_um(OIL_WHIRL) for k in STIFFNESS_CASES]
     change = 1.0 - amps[2] / amps[0] if amps[0] else 0.0
     weakened = (onsets[2] or math.inf) > (onsets[0] or 0.0) * 1.05 or change >= 0.10
     rub = s["b01_kc7"].rub_onset
@@ -489,7 +493,7 @@ def simulation_rows(ctx: Context) -> list[Row]:
                      "contact a stiffer stator only trims the orbit.") if rub is not None and onsets[0] is not None
                     and rub > onsets[0] else "A stiffer stator changes the whirl little in this model."))
     # S11 — larger Kc: whip onset unchanged (≈ 1350 rad/s at 1.1e7).
-    whips = [s[k].onset("whip") for k in STIFFNESS_CASES]
+    whips = [s[k].onset(OIL_WHIP) for k in STIFFNESS_CASES]
     unchanged = all(relative(w, whips[0]) <= 0.10 for w in whips)
     rows.append(Row("larger Kc: whip onset unchanged (≈ 1350 rad/s at 1.1e7 N/m)",
                     "whip onset " + ", ".join(_r(w) for w in whips) + " (Kc = 7e6, 9e6, 1.1e7 N/m)",
@@ -498,7 +502,7 @@ def simulation_rows(ctx: Context) -> list[Row]:
                     "(as in S5), not at 1350 rad/s."))
     # S12 — larger Kc: rub harmonics stronger. Rule: median 2X + 3X over rubbing points ≥ 20 % up.
     harmonics = [s[k].harmonics_um for k in STIFFNESS_CASES]
-    whip_line = max(s["b01_kc7"].sub_max_um("whip"), 1e-9)
+    whip_line = max(s["b01_kc7"].sub_max_um(OIL_WHIP), 1e-9)
     growth = harmonics[2] / harmonics[0] - 1.0 if harmonics[0] else 0.0
     rows.append(Row("larger Kc: rub harmonics (2X, 3X) stronger",
                     "median 2X + 3X over the rubbing points " + ", ".join(f"{h:.2f}" for h in harmonics) +
@@ -528,11 +532,11 @@ class ExperimentPoint:
 
     @property
     def has_sub(self) -> bool:
-        return self.oil != "none"
+        return self.oil != NO_INSTABILITY
 
     @property
     def sub_text(self) -> str:
-        return f"{self.oil} {self.sub_hz:.2f} Hz ({self.ratio:.2f}X) {self.sub_um:.0f} µm" if self.has_sub else "—"
+        return f"{self.oil.removeprefix('oil_')} {self.sub_hz:.2f} Hz ({self.ratio:.2f}X) {self.sub_um:.0f} µm" if self.has_sub else "—"
 
     @property
     def orbit_text(self) -> str:
@@ -553,7 +557,7 @@ def experiment_points(ctx: Context, bar: str) -> dict[float, ExperimentPoint]:
         x, y = result.orbit("disk_c", j)
         # whirl or whip as the speed sweep of the same bar reads it at this speed
         oil = rig.oil[rig.result.nearest_point(rpm * RPM)]
-        out[rpm] = ExperimentPoint(rpm, regimes[j].label, oil if present[j] else "none", lines.one_x_um[j],
+        out[rpm] = ExperimentPoint(rpm, regimes[j].label, oil if present[j] else NO_INSTABILITY, lines.one_x_um[j],
                                    lines.sub_hz[j], lines.sub_um[j], lines.two_x_um[j], lines.three_x_um[j],
                                    float((np.hypot(x, y) > clearance).mean()), orbit_concavity(result, j))
     return out
@@ -562,14 +566,14 @@ def experiment_points(ctx: Context, bar: str) -> dict[float, ExperimentPoint]:
 def experiment_rows(ctx: Context, before: dict, after: dict) -> list[Row]:
     rows = []
     open_, tight = ctx.rig["open"], ctx.rig["tight"]
-    below = open_.result.values < (open_.onset("whirl") or math.inf)
+    below = open_.result.values < (open_.onset(OIL_WHIRL) or math.inf)
     critical = float(open_.result.values[below][np.argmax(open_.lines.one_x_um[below])]) if below.any() else None
     rows.append(Row("first natural frequency ≈ 31 Hz, first critical ≈ 1900 r/min",
                     f"1X peak of disk 2 at {_rpm(critical)}; first natural frequency {ctx.rig_fn_hz:.1f} Hz on "
                     f"rigid supports, whip at {before[4000.0].sub_hz:.1f} Hz",
                     verdict_by_error(relative(critical, 1900 * RPM), 0.08, 0.2),
                     ""))
-    whirl_rpm = (open_.onset("whirl") or math.nan) / RPM
+    whirl_rpm = (open_.onset(OIL_WHIRL) or math.nan) / RPM
     threshold_note = (f"Our model's whirl starts at {whirl_rpm:.0f} r/min (linear threshold "
                       f"{_rpm(ctx.rig_threshold)}): a gravity-loaded short bearing cannot go unstable below "
                       "≈ 2.5·sqrt(g/C), 1.25 × the whip frequency (test_rig.yaml), so no whirl at 1800–2000 r/min.")
@@ -580,7 +584,7 @@ def experiment_rows(ctx: Context, before: dict, after: dict) -> list[Row]:
         b, a = before[rpm], after[rpm]
         rows.append(Row(f"{rpm:.0f} r/min, before: {paper_before}",
                         f"{b.regime}, 1X {b.one_x_um:.0f} µm, sub-synchronous {b.sub_text}, orbit {b.orbit_text}",
-                        "agree" if b.has_sub and b.oil == "whirl" else "disagree",
+                        "agree" if b.has_sub and b.oil == OIL_WHIRL else "disagree",
                         "" if b.has_sub else threshold_note))
         harmonics_up = a.two_x_um + a.three_x_um > 2.0 * (b.two_x_um + b.three_x_um)
         smaller = a.one_x_um < b.one_x_um
@@ -598,17 +602,17 @@ def experiment_rows(ctx: Context, before: dict, after: dict) -> list[Row]:
     b, a = before[4000.0], after[4000.0]
     rows.append(Row("4000 r/min, before: oil whip at 31.33 Hz, larger than 1X (frequency lock at f_n)",
                     f"{b.sub_text}, 1X {b.one_x_um:.0f} µm",
-                    ("agree" if b.oil == "whip" else "partly")
+                    ("agree" if b.oil == OIL_WHIP else "partly")
                     if b.has_sub and abs(b.sub_hz - 31.33) <= 1.5 and b.sub_um > b.one_x_um else "disagree",
                     "Frequency and size agree, the lock does not: the line's frequency still follows the "
                     "speed at 4000 r/min (slope above 0.25), so the speed sweep calls it whirl there and whip "
-                    f"only from {_rpm(open_.onset('whip'))}."))
+                    f"only from {_rpm(open_.onset(OIL_WHIP))}."))
     rows.append(Row("4000 r/min, after tightening: whip stays, its amplitude decreases",
                     f"{a.sub_text} (before {b.sub_um:.0f} µm)",
-                    ("agree" if a.oil == "whip" else "partly") if a.has_sub and a.sub_um < b.sub_um else "disagree",
+                    ("agree" if a.oil == OIL_WHIP else "partly") if a.has_sub and a.sub_um < b.sub_um else "disagree",
                     "A large sub-synchronous line stays and shrinks, as in the paper, but with the bar "
-                    f"tightened the speed sweep reads it as whirl up to {_rpm(tight.span('whirl')[1])} "
-                    f"and as whip only from {_rpm(tight.onset('whip'))}." if tight.span("whirl") else ""))
+                    f"tightened the speed sweep reads it as whirl up to {_rpm(tight.span(OIL_WHIRL)[1])} "
+                    f"and as whip only from {_rpm(tight.onset(OIL_WHIP))}." if tight.span(OIL_WHIRL) else ""))
     for rpm in (2600.0, 3000.0):
         b, a = before[rpm], after[rpm]
         rows.append(Row(f"our whirl band, {rpm:.0f} r/min: (the paper's 1800/2000 r/min mechanism) whirl "
@@ -646,7 +650,7 @@ def differences(rows: list[tuple[str, Row]], ctx: Context) -> str:
         if row.verdict != "agree" and row.why:
             grouped.setdefault(row.why, []).append(key)
     out = [f"- **{', '.join(keys)}.** {why}" for why, keys in grouped.items()]
-    open_, tight = ctx.rig["open"].onset("whirl"), ctx.rig["tight"].onset("whirl")
+    open_, tight = ctx.rig["open"].onset(OIL_WHIRL), ctx.rig["tight"].onset(OIL_WHIRL)
     if open_ is not None and tight is not None and tight > open_:
         out.append(f"- **Tightening the rub bar moves the whirl, it does not abolish it.** On test_rig the "
                    f"whirl starts at {_rpm(open_)} with the bar open and at {_rpm(tight)} with it tightened "

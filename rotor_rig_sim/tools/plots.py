@@ -1,8 +1,9 @@
 """Pictures of sweeps: bifurcation diagram, cascade spectrum, four-panel point figure.
 
 Matplotlib (Agg, object-oriented API: no pyplot state) lives here only; the sweep core
-(`sweep.py`) knows nothing of it. Each function takes a `SweepResult` and returns a
-`matplotlib.figure.Figure`; `save_figure` writes it as PNG.
+(`rotor_rig_sim.analysis`) knows nothing of it. Each function takes a `SweepResult` and
+returns a `matplotlib.figure.Figure` (`plot_sweep` picks one by name); `save_figure` writes
+it as PNG.
 
 Amplitudes are full-spectrum radii in µm (`rotor_diagnostics.core.spectrum` convention:
 positive frequency = forward whirl, negative = reverse).
@@ -24,7 +25,9 @@ import matplotlib.patches  # noqa: E402
 from matplotlib.colors import LogNorm  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 
-from rotor_rig_sim.analysis.sweep import SweepResult, instability_bands  # noqa: E402
+from rotor_diagnostics.core.conditions import OIL_WHIP, OIL_WHIRL  # noqa: E402
+from rotor_rig_sim.analysis.instability import instability_bands  # noqa: E402
+from rotor_rig_sim.analysis.result import SweepResult  # noqa: E402
 
 RAD_S_TO_RPM = 30.0 / math.pi
 DPI = 110
@@ -33,7 +36,8 @@ WATERFALL_ROWS = 4.0
 # Band shading by regime kind, and the colours of the whirl/whip bar.
 REGIME_COLOURS = {"P1": "#ffffff", "periodic": "#d6e6f5", "quasi-periodic": "#d9f0d3",
                   "chaotic": "#f8d5d0", "unresolved": "#e6e6e6"}
-INSTABILITY_COLOURS = {"whirl": "#f0a830", "whip": "#c0392b"}
+INSTABILITY_COLOURS = {OIL_WHIRL: "#f0a830", OIL_WHIP: "#c0392b"}
+INSTABILITY_MARKERS = {OIL_WHIRL: "o", OIL_WHIP: "s"}
 STATION_NAMES = {"bearing_a": "bearing A", "disk_b": "disk 1 (B)", "disk_c": "disk 2 (C)",
                  "bearing_d": "bearing D"}
 
@@ -168,7 +172,7 @@ def _instability_bar(ax, result: SweepResult, station: str, axis: ParameterAxis,
         lo, hi = _band_edges(shown, band.first, band.last)
         ax.axvspan(lo, hi, ymin=0.0, ymax=0.025, color=INSTABILITY_COLOURS[band.label], lw=0, zorder=3)
         if (hi - lo) / span >= 0.06:
-            ax.text(0.5 * (lo + hi), 0.035, f"oil {band.label}", transform=ax.get_xaxis_transform(),
+            ax.text(0.5 * (lo + hi), 0.035, band.label.replace("_", " "), transform=ax.get_xaxis_transform(),
                     ha="center", va="bottom", fontsize=8, color=INSTABILITY_COLOURS[band.label])
 
 
@@ -381,10 +385,10 @@ def trend_figure(results: dict[str, SweepResult], station: str = "disk_c", unit:
                            for _ in range(band.points)])
         top.plot(shown, lines.sub_um, color=colour, lw=1.2, label=f"{label}: sub-synchronous")
         top.plot(shown, lines.one_x_um, color=colour, lw=0.8, ls=":", label=f"{label}: 1X")
-        for kind, marker in (("whirl", "o"), ("whip", "s")):
+        for kind, marker in INSTABILITY_MARKERS.items():
             mask = labels == kind
             bottom.plot(shown[mask], lines.sub_hz[mask], marker, ms=2.5, color=colour, ls="none",
-                        label=f"{label}: {kind}")
+                        label=f"{label}: {kind.replace('_', ' ')}")
     if natural_frequency_hz:
         bottom.axhline(natural_frequency_hz, color="#555555", ls="-.", lw=0.9,
                        label=f"first natural frequency {natural_frequency_hz:.1f} Hz")
@@ -397,3 +401,12 @@ def trend_figure(results: dict[str, SweepResult], station: str = "disk_c", unit:
     bottom.legend(fontsize=7, ncol=2, loc="lower right")
     figure.suptitle(title or f"{first.config_name}, {STATION_NAMES.get(station, station)}", fontsize=10)
     return figure
+
+
+def plot_sweep(result: SweepResult, kind: str = "bifurcation", **options) -> Figure:
+    """A figure of a sweep by name: "bifurcation", "cascade" or "point" (give `point=index`);
+    options go to the function of that name (`bifurcation_diagram`, `cascade`, `point_figure`)."""
+    draw = {"bifurcation": bifurcation_diagram, "cascade": cascade, "point": point_figure}
+    if kind not in draw:
+        raise ValueError(f"unknown plot {kind!r} (known: {', '.join(draw)})")
+    return draw[kind](result, **options)
