@@ -22,6 +22,8 @@ setup(
     name=PACKAGE_NAME,
     version="0.1.0",
     packages=find_packages(exclude=["test", "test.*"]),
+    # files that packages read at run time (importlib.resources), shipped inside them
+    package_data={"rotor_rig_sim.tools.paper": ["template.md"]},
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE_NAME}"]),
         (f"share/{PACKAGE_NAME}", ["package.xml"]),
