@@ -97,11 +97,12 @@ def test_demo_runs_the_story_and_summarises_it(tmp_path: Path) -> None:
 def test_demo_exits_1_when_a_node_fails_to_start() -> None:
     """A node that cannot start (here rig_sim given a missing rig file): exit code 1, its
     own error shown, the other node stopped."""
-    code = ("import sys, rotor_rig_sim.tools.demo as demo\n"
-            "command = demo.rig_command\n"
+    code = ("import sys, rotor_rig_sim.tools.demo.processes as processes\n"
+            "from rotor_rig_sim.tools.demo.app import main\n"
+            "command = processes.rig_command\n"
             "bad = ['-p', 'config_file:=no_such_rig.yaml']\n"
-            "demo.rig_command = lambda rtf: command(rtf) + bad\n"
-            "sys.exit(demo.main([]))\n")
+            "processes.rig_command = lambda rtf: command(rtf) + bad\n"
+            "sys.exit(main([]))\n")
     env = {**os.environ, "PYTHONPATH": str(REPO), "PYTHONIOENCODING": "utf-8"}
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           cwd=REPO, env=env, timeout=120)

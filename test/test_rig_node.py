@@ -31,7 +31,8 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 
-from rotor_rig_sim.tools.demo import PHASES, PhaseStats, Snapshot, print_summary, \
+from rotor_rig_sim.tools.demo.story import PHASES
+from rotor_rig_sim.tools.demo.verdicts import PhaseStats, Snapshot, print_summary, \
     strongest_subsynchronous
 from rotor_rig_sim.ros.node import Pacer
 from rotor_diagnostics.core.stream import CHANNEL_LABEL, CHANNELS, decode_message

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import math
+
 import numpy as np
 
 HZ = "Hz"
@@ -191,3 +193,26 @@ def order_spectrum(x_um: np.ndarray, y_um: np.ndarray, samples_per_rev: int) -> 
     Bins fall at multiples of 1/W order, so 1X, 2X, ½X (and every k/W) are exact.
     """
     return full_spectrum(x_um, y_um, 1.0 / samples_per_rev, ORDER)
+
+
+def largest_forward_line(z: np.ndarray, sample_period_s: float, speed_hz: float,
+                         band: tuple[float, float], padding: int = 4) -> tuple[float, float]:
+    """Frequency (Hz) and radius of the largest forward line of z = x + j·y in `band` orders.
+
+    A plain Hann-windowed FFT (mean removed, zero-padded `padding`×), independent of the
+    order-tracked pipeline: the fault matrix's truth and the demo's live line read it. A
+    forward circle of radius r at a bin frequency reads r. (nan, 0) when there are fewer than
+    16 samples, no speed, or no bin in the band.
+    """
+    n = z.shape[0]
+    if n < 16 or speed_hz <= 0.0:
+        return math.nan, 0.0
+    w = hann(n)
+    spectrum = np.fft.fft((z - z.mean()) * w, padding * n) / w.sum()
+    freq = np.fft.fftfreq(padding * n, sample_period_s)
+    inside = (freq >= band[0] * speed_hz) & (freq <= band[1] * speed_hz)
+    if not inside.any():
+        return math.nan, 0.0
+    amp = np.where(inside, np.abs(spectrum), 0.0)
+    k = int(np.argmax(amp))
+    return float(freq[k]), float(amp[k])

@@ -14,6 +14,7 @@ import numpy as np
 
 from rotor_diagnostics.core.conditions import CONDITIONS, OIL_WHIP as WHIP, OIL_WHIRL as WHIRL, RUB, \
     join_conditions
+from rotor_diagnostics.core.spectrum import largest_forward_line
 from rotor_rig_sim.core.config import RigConfig
 from rotor_rig_sim.tools.matrix.schema import TruthSettings
 
@@ -39,24 +40,11 @@ class WindowTruth:
 
 def forward_subsync_line(t: np.ndarray, z: np.ndarray, speed_hz: float,
                          band: tuple[float, float]) -> tuple[float, float]:
-    """Frequency (Hz) and radius of the largest forward line of z(t) = x + j·y in `band` orders.
-
-    Plain Hann-windowed FFT, zero-padded 4×, mean removed; a forward circle of radius r at
-    a bin frequency reads r. Returns (nan, 0) when there are too few samples.
-    """
-    n = z.shape[0]
-    if n < 16 or speed_hz <= 0.0:
+    """Frequency (Hz) and radius of the largest forward line of z(t) = x + j·y in `band` orders
+    (`largest_forward_line`: a plain windowed FFT, not the monitor's order-tracked spectra)."""
+    if t.shape[0] < 2:
         return math.nan, 0.0
-    dt = (t[-1] - t[0]) / (n - 1)
-    w = np.hanning(n)
-    spectrum = np.fft.fft((z - z.mean()) * w, 4 * n) / w.sum()
-    freq = np.fft.fftfreq(4 * n, dt)
-    inside = (freq >= band[0] * speed_hz) & (freq <= band[1] * speed_hz)
-    if not inside.any():
-        return math.nan, 0.0
-    amp = np.where(inside, np.abs(spectrum), 0.0)
-    k = int(np.argmax(amp))
-    return float(freq[k]), float(amp[k])
+    return largest_forward_line(z, (t[-1] - t[0]) / (t.shape[0] - 1), speed_hz, band)
 
 
 class TruthTracker:
