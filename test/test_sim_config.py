@@ -6,7 +6,8 @@ import math
 import pytest
 import yaml
 
-from rotor_rig_sim.core.config import CONFIG_DIR, ConfigError, ShortBearingWarning, config_from_dict, load_config
+from rotor_diagnostics.core.shipped import SOURCE_CONFIG_DIR as CONFIG_DIR
+from rotor_rig_sim.core.config import ConfigError, ShortBearingWarning, config_from_dict, load_config
 
 
 @pytest.fixture()

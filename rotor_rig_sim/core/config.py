@@ -17,6 +17,8 @@ from typing import Any
 import numpy as np
 import yaml
 
+from rotor_diagnostics.core.shipped import ShippedFileNotFound, find_shipped
+
 DISKS = ("disk_b", "disk_c")
 
 
@@ -270,30 +272,16 @@ def config_from_dict(data: Any, source: str = "config") -> RigConfig:
     return config
 
 
-CONFIG_DIR = Path(__file__).resolve().parents[2] / "config"
+def resolve_config_path(name_or_path: str, subfolder: str = "", what: str = "config file") -> Path:
+    """A file as given, or a shipped one of that name (`config/<subfolder>`; see core.shipped).
 
-
-def resolve_config_path(name_or_path: str) -> Path:
-    """A config path as given, or a file of that name in the package's config directory.
-
-    On a ROS install the shipped files live in share/rotor_monitoring/config; in a checkout
-    beside the sources.
+    Raises:
+        ConfigError: no such file; the message lists where it looked.
     """
-    path = Path(name_or_path).expanduser()
-    if path.is_file():
-        return path
-    searched = [CONFIG_DIR]
     try:
-        from ament_index_python.packages import get_package_share_directory  # noqa: PLC0415
-        searched.append(Path(get_package_share_directory("rotor_monitoring")) / "config")
-    except (ImportError, LookupError, OSError, ValueError):
-        pass
-    for directory in searched:
-        for candidate in (directory / path, directory / path.name):
-            if candidate.is_file():
-                return candidate
-    raise ConfigError(f"config file {name_or_path!r} not found (looked in the working "
-                      f"directory and {', '.join(str(d) for d in searched)})")
+        return find_shipped(name_or_path, subfolder, what)
+    except ShippedFileNotFound as error:
+        raise ConfigError(str(error)) from None
 
 
 def read_yaml(path: Path, error: type[ConfigError] = ConfigError) -> Any:

@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 
-from rotor_rig_sim.core.config import CONFIG_DIR, ConfigError, read_yaml
+from rotor_rig_sim.core.config import ConfigError, read_yaml, resolve_config_path
 from rotor_rig_sim.core.simulator import LIMITS, LiveParameters, ParameterError, validate_change
 
 SCENARIO_SUBFOLDER = "scenarios"
@@ -65,40 +65,9 @@ class Scenario:
         return self.steps[-1].at_s if self.steps else 0.0
 
 
-def resolve_path(name_or_path: str, subfolder: str = "", what: str = "config file") -> Path:
-    """A file as given, or of that name in the package's config folder (or a subfolder of it).
-
-    Looks in the working directory, then the checkout's `config/<subfolder>`, then
-    `share/rotor_monitoring/config/<subfolder>` of a ROS install. A name without suffix
-    also matches `<name>.yaml`.
-
-    Raises:
-        ConfigError: no such file; the message lists where it looked.
-    """
-    given = Path(name_or_path).expanduser()
-    names = [given.name] if given.suffix else [given.name, given.name + ".yaml"]
-    if given.is_file():
-        return given
-    if not given.suffix and given.with_suffix(".yaml").is_file():
-        return given.with_suffix(".yaml")
-    folders = [CONFIG_DIR / subfolder]
-    try:
-        from ament_index_python.packages import get_package_share_directory  # noqa: PLC0415
-        folders.append(Path(get_package_share_directory("rotor_monitoring")) / "config" / subfolder)
-    except (ImportError, LookupError, ValueError, OSError):
-        # Not on a ROS install (OSError: AMENT_PREFIX_PATH unset), or the package is not in it.
-        pass
-    for folder in folders:
-        for name in names:
-            if (folder / name).is_file():
-                return folder / name
-    raise ConfigError(f"{what} {name_or_path!r} not found (looked in the working directory "
-                      f"and {', '.join(str(f) for f in folders)})")
-
-
 def resolve_scenario_path(name_or_path: str) -> Path:
     """A scenario file as given, or a shipped one (`config/scenarios/<name>[.yaml]`)."""
-    return resolve_path(name_or_path, SCENARIO_SUBFOLDER, "scenario file")
+    return resolve_config_path(name_or_path, SCENARIO_SUBFOLDER, "scenario file")
 
 
 def _limits_base() -> LiveParameters:

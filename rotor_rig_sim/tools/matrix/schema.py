@@ -14,7 +14,8 @@ from typing import Any, Mapping, Sequence
 from rotor_diagnostics.core.classifier import RuleThresholds
 from rotor_diagnostics.core.pipeline import DiagnosticsSettings
 from rotor_rig_sim.core.config import ConfigError, read_yaml
-from rotor_rig_sim.core.scenario import ScenarioError, resolve_path, scenario_from_dict
+from rotor_rig_sim.core.config import resolve_config_path
+from rotor_rig_sim.core.scenario import ScenarioError, scenario_from_dict
 from rotor_rig_sim.core.simulator import LIMITS, LiveParameters, ParameterError, validate_change
 
 DEFAULT_MATRIX = "fault_matrix.yaml"
@@ -338,7 +339,7 @@ def load_matrix(path: str | os.PathLike[str] = DEFAULT_MATRIX) -> FaultMatrix:
         MatrixError: missing file, bad YAML, or an invalid entry (named in the message).
     """
     try:
-        file = resolve_path(str(path), "", "fault matrix")
+        file = resolve_config_path(str(path), "", "fault matrix")
     except ConfigError as error:
         raise MatrixError(str(error)) from None
     data = read_yaml(file, MatrixError)
