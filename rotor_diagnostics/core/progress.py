@@ -21,10 +21,14 @@ class ProgressLine:
         unit: what is counted ("points", "blocks", "scenarios").
         stream: where to write.
         enabled: False writes nothing (None: always, in place on a terminal).
+        resumable: the job may resume earlier work; a first report of done > 0 then says
+            how much is reused (and the ETA counts only the new work).
     """
 
-    def __init__(self, unit: str, stream: TextIO | None = None, enabled: bool | None = None):
+    def __init__(self, unit: str, stream: TextIO | None = None, enabled: bool | None = None,
+                 resumable: bool = False):
         self.unit = unit
+        self.resumable = resumable
         self.stream = sys.stderr if stream is None else stream
         self.tty = hasattr(self.stream, "isatty") and self.stream.isatty()
         self.enabled = True if enabled is None else enabled
@@ -39,8 +43,8 @@ class ProgressLine:
         if not self.enabled:
             return
         if self._first_done is None:
-            self._first_done = done
-            if done and total:
+            self._first_done = done if self.resumable else 0
+            if self.resumable and done and total:
                 self._write(f"reusing {done} of {total} {self.unit} already computed\n")
         finished = total is not None and done >= total
         now = time.perf_counter()

@@ -151,7 +151,6 @@ def run_offline(bag: Path | str, pipeline: Pipeline, start_s: float | None = Non
         name = reader.resolve(PROBES_TOPIC)
         total = reader.topics[name].count if name else None
         bar = ProgressLine("blocks", enabled=sys.stderr.isatty() if progress is None else progress)
-        bar(0, total)
         current: str | None = None
         try:
             for block in reader.probe_blocks(start_s, end_s):

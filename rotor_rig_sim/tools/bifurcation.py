@@ -210,7 +210,7 @@ def main(argv: list[str] | None = None) -> int:
         result = run_sweep(config, live, parameter, values, omega, n_transient=args.transient_revs,
                            n_keep=args.revs, steps_per_rev=args.steps_per_rev,
                            samples_per_rev=args.samples_per_rev, output_dir=output,
-                           progress=ProgressLine("points"), overwrite=args.overwrite)
+                           progress=ProgressLine("points", resumable=True), overwrite=args.overwrite)
     except (ConfigError, ArgumentError, SweepError) as error:
         print(f"bifurcation: error: {' '.join(str(error).split())}", file=sys.stderr)
         return 2

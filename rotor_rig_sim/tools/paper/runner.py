@@ -37,7 +37,7 @@ class Runner:
         result = run_sweep(config, live, "omega_rad_s", values, n_transient=self.settings.transient,
                            n_keep=keep or self.settings.keep, steps_per_rev=self.settings.steps_per_rev,
                            samples_per_rev=samples_per_rev, output_dir=self.work / key,
-                           progress=ProgressLine("points"), overwrite=True)
+                           progress=ProgressLine("points", resumable=True), overwrite=True)
         result.save(self.work / key, station="disk_c")
         self.points += values.size
         self.reused += int(result.meta["reused_points"])
