@@ -327,7 +327,7 @@ def test_progress_line_counts_the_blocks(tmp_path: Path, capsys: pytest.CaptureF
     bag = write_blocks(tmp_path / "bag", 40)
     run_offline(bag, ScriptedPipeline(), progress=True)
     lines = capsys.readouterr().err.splitlines()      # not a terminal: a line per tenth
-    assert lines[0].startswith("[") and " 0/40 blocks" in lines[0]
+    assert lines[0].startswith("[") and " 1/40 blocks" in lines[0] and len(lines) <= 11
     assert " 40/40 blocks" in lines[-1] and "t=" in lines[-1]
     assert not any("reusing" in line for line in lines)
 
