@@ -27,11 +27,8 @@ from __future__ import annotations
 import argparse
 import csv
 import json
-import struct
 import sys
-import time
-from collections.abc import Callable, Iterable, Sequence
-from contextlib import suppress
+from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
@@ -42,13 +39,12 @@ from rotor_diagnostics.core.parameters import ParamsFileError, node_values, para
     parameters_from_file, settings_from_parameters
 from rotor_diagnostics.core.validation import SettingsError
 from rotor_diagnostics.bags.errors import BagDamaged, BagError
-from rotor_diagnostics.bags import CLOCK_TOPIC, PROBES_TOPIC, BagReader, decode_probe_block
+from rotor_diagnostics.bags import PROBES_TOPIC, BagReader
 from rotor_diagnostics.core.progress import ProgressLine
 from rotor_diagnostics.core.stream import ProbeBlock
 
 REPORT_FORMATS = (".json", ".csv")
 LEVEL_NAMES = {0: "OK", 1: "WARN", 2: "ERROR", 3: "STALE"}  # diagnostic_msgs/DiagnosticStatus
-LINGER_S = 0.5
 
 
 class Pipeline(Protocol):
@@ -203,110 +199,6 @@ def make_configured_pipeline(params_file: Path | str) -> Pipeline:
         raise ParamsFileError(f"--params-file {params_file}: {exc}") from None
 
 
-# ----------------------------------------------------------------------------- --publish
-
-
-def publisher_qos(offered: Sequence[Any], fallback: Any | None) -> Any:
-    """rclpy QoS for republishing: the recorded reliability, durability and depth."""
-    from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-    from rosbags.interfaces import QosDurability, QosHistory, QosReliability
-    qos = offered[0] if offered else fallback
-    if qos is None:
-        return QoSProfile(depth=10)
-    best_effort = any(q.reliability == QosReliability.BEST_EFFORT for q in offered or [qos])
-    latched = qos.durability == QosDurability.TRANSIENT_LOCAL
-    depth = qos.depth if qos.history == QosHistory.KEEP_LAST and qos.depth > 0 else 10
-    return QoSProfile(
-        history=HistoryPolicy.KEEP_LAST, depth=depth,
-        reliability=ReliabilityPolicy.BEST_EFFORT if best_effort else ReliabilityPolicy.RELIABLE,
-        durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
-
-
-def republish(bag: Path | str, start_s: float | None, end_s: float | None, rate: float,
-              delay_s: float, stop: Callable[[], bool]) -> ReplayResult:
-    """Publish the bag's messages with their recorded spacing until done or `stop()`.
-
-    Raises:
-        BagNotFound, BagUnreadable: no bag. (Damage ends publishing; see `stopped`.)
-    """
-    import rclpy
-    from rosgraph_msgs.msg import Clock
-
-    from rotor_diagnostics.bags import sim_ns, topic_spec
-    from rotor_diagnostics.ros.record import message_class
-
-    result = ReplayResult(str(bag))
-    node = rclpy.create_node("rotor_replay")
-    with BagReader(bag) as reader:
-        topics = reader.topics
-        pubs: dict[str, Any] = {}
-        for name, info in topics.items():
-            spec = topic_spec(name)
-            try:
-                cls = message_class(info.msgtype)
-            except (ImportError, AttributeError, ValueError):
-                print(f"replay: not publishing {name}: type {info.msgtype} is not available",
-                      file=sys.stderr)
-                continue
-            pubs[name] = node.create_publisher(cls, name, publisher_qos(
-                info.qos, spec.qos if spec else None))
-        probes = reader.resolve(PROBES_TOPIC)
-        clock_pub = None if CLOCK_TOPIC in topics else node.create_publisher(
-            Clock, CLOCK_TOPIC, publisher_qos((), topic_spec(CLOCK_TOPIC).qos))
-        end = time.monotonic() + delay_s
-        while time.monotonic() < end and not stop():
-            rclpy.spin_once(node, timeout_sec=0.05)
-        first_stamp: int | None = None
-        wall0 = 0.0
-        sim: float | None = None
-        try:
-            for msg in reader.messages(pubs):
-                if stop():
-                    break
-                block = _probe_or_none(msg.data) if msg.topic == probes else None
-                if block is not None:
-                    sim = float(block.time_s[-1])
-                elif msg.topic == CLOCK_TOPIC:
-                    with suppress(ValueError, struct.error, IndexError):
-                        clock = msg.decode().clock
-                        sim = clock.sec + clock.nanosec * 1e-9
-                if sim is not None and end_s is not None and sim >= end_s:
-                    break
-                if start_s is not None and (sim is None or sim < start_s):
-                    continue
-                if first_stamp is None:
-                    first_stamp, wall0 = msg.stamp_ns, time.monotonic()
-                due = wall0 + (msg.stamp_ns - first_stamp) / 1e9 / rate
-                while (wait := due - time.monotonic()) > 0 and not stop():
-                    time.sleep(min(wait, 0.05))
-                pubs[msg.topic].publish(msg.data)
-                if block is not None:
-                    result.blocks += 1
-                    result.first_s = result.first_s if result.first_s is not None \
-                        else float(block.time_s[0])
-                    result.last_s = sim
-                    if clock_pub is not None:
-                        stamp = sim_ns(sim)
-                        out = Clock()
-                        out.clock.sec, out.clock.nanosec = divmod(stamp, 10**9)
-                        clock_pub.publish(out)
-        except BagDamaged as exc:
-            result.stopped = str(exc)
-        finally:
-            end = time.monotonic() + LINGER_S  # let the last samples leave before the node goes
-            while time.monotonic() < end and not stop():
-                rclpy.spin_once(node, timeout_sec=0.05)
-            node.destroy_node()
-    return result
-
-
-def _probe_or_none(data: bytes) -> ProbeBlock | None:
-    try:
-        return decode_probe_block(data)
-    except (ValueError, struct.error, IndexError):
-        return None  # published all the same, as recorded
-
-
 # ----------------------------------------------------------------------------- CLI
 
 
@@ -333,24 +225,6 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     return args
 
 
-def _publish_main(argv: list[str], args: argparse.Namespace) -> ReplayResult:
-    import signal
-
-    import rclpy
-    from rclpy.signals import SignalHandlerOptions
-
-    stop: list[int] = []
-    previous = {s: signal.signal(s, lambda n, _f: stop.append(n))
-                for s in (signal.SIGINT, signal.SIGTERM)}
-    rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    try:
-        return republish(args.bag, args.start, args.end, args.rate, args.delay, lambda: bool(stop))
-    finally:
-        rclpy.try_shutdown()
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
-
-
 def main(argv: Sequence[str] | None = None) -> int:
     """0: replayed; 2: no bag, no probe data, or the bag is damaged (after what was intact)."""
     argv = list(sys.argv if argv is None else argv)
@@ -362,7 +236,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parse_args(own)
     try:
         if args.publish:
-            result = _publish_main(argv, args)
+            from rotor_diagnostics.ros.republish import publish_main  # noqa: PLC0415 (ROS only here)
+            result = publish_main(argv, args.bag, args.start, args.end, args.rate, args.delay)
             print(f"replay: published {result.blocks} probe blocks of {args.bag}", file=sys.stderr)
         else:
             pipeline = make_configured_pipeline(args.params_file) if args.params_file \
