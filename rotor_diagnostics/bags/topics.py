@@ -42,7 +42,7 @@ RELIABLE_QOS = _qos(QosReliability.RELIABLE, 10)
 
 @dataclass(frozen=True)
 class TopicSpec:
-    """One topic of the package: name as in interfaces.md, message type, QoS it is offered with."""
+    """One topic of the package: name as in docs/interfaces.md, message type, QoS it is offered with."""
 
     name: str
     msgtype: str

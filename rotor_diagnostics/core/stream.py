@@ -1,6 +1,6 @@
 """The probe block: the one data layout shared by the rig, the diagnostics, bags and replays.
 
-A block is what one `rotor/probes` message carries (see interfaces.md): K = 10 channels of
+A block is what one `rotor/probes` message carries (see docs/interfaces.md): K = 10 channels of
 N samples, row-major [channel][sample], with the channel names comma-separated in
 `layout.dim[0].label`. This module knows no ROS: `decode_message` reads any object shaped
 like `std_msgs/msg/Float64MultiArray` (an rclpy message or one deserialised by rosbags).

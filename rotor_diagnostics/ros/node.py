@@ -1,4 +1,4 @@
-"""The `rotor_diagnostics` node: online condition monitoring on ROS 2 (interfaces.md).
+"""The `rotor_diagnostics` node: online condition monitoring on ROS 2 (docs/interfaces.md).
 
 A thin adapter around `DiagnosticsPipeline`: it declares the parameters, decodes every
 `rotor/probes` block (`probe_layout.decode_message`), feeds the pipeline and publishes each
@@ -246,7 +246,7 @@ class DiagnosticsNode(Node):
             self.get_logger().warning(
                 f"rejected a block on {self.resolve_topic_name('rotor/probes')}: {error} "
                 f"({self._rejected} rejected so far; expected the probe block layout of "
-                "interfaces.md)", throttle_duration_sec=REJECT_LOG_PERIOD_S)
+                "docs/interfaces.md)", throttle_duration_sec=REJECT_LOG_PERIOD_S)
             return
         self._last_block_wall = time.monotonic()
         assessment = self._process(block)

@@ -1,4 +1,4 @@
-"""The `rig_sim` node: the simulated rig on ROS 2 (interfaces.md, "Node rig_sim").
+"""The `rig_sim` node: the simulated rig on ROS 2 (docs/interfaces.md, "Node rig_sim").
 
 A thin adapter around `RigSimulator`: it declares the parameters (ranges from
 `simulator.LIMITS`), hands live changes to `RigSimulator.set_parameters` (which validates
