@@ -1,7 +1,8 @@
 """One progress line for every long job (sweeps, the paper report, replays, the fault matrix).
 
 On a terminal the line is redrawn in place at most ten times a second; elsewhere (a log, CI)
-it is written as a new line at each tenth of the job, so logs stay short.
+it is written as a new line at each tenth of the job — or every `LOG_PERIOD_S` when the
+total is unknown (a recording) — so logs stay short.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from typing import TextIO
 
 WIDTH = 30
 REDRAW_S = 0.1
+LOG_PERIOD_S = 5.0
 
 
 class ProgressLine:
@@ -51,9 +53,12 @@ class ProgressLine:
         if self.tty:
             if not finished and now - self._last_draw < REDRAW_S:
                 return
+        elif not total:
+            if now - self._last_draw < LOG_PERIOD_S:
+                return
         else:
-            decile = 10 * done // total if total else done
-            if decile == self._last_decile and not (finished and self._open):
+            decile = 10 * done // total
+            if decile == self._last_decile:
                 return
             self._last_decile = decile
         self._last_draw = now

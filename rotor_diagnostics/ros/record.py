@@ -27,7 +27,7 @@ import time
 from collections.abc import Callable, Sequence
 from datetime import datetime
 from types import FrameType
-from typing import Any, TextIO
+from typing import Any
 
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -43,6 +43,7 @@ from rclpy.signals import SignalHandlerOptions
 from rclpy.utilities import remove_ros_args
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 
+from rotor_diagnostics.core.progress import ProgressLine
 from rotor_diagnostics.bags.errors import BagError
 from rotor_diagnostics.bags import (
     CLOCK_TOPIC,
@@ -214,28 +215,6 @@ class Recorder(Node):
         self.writer.set_custom_data("rotor_monitoring.stamps", self.clock.source or "wall")
 
 
-class StatusLine:
-    """A rate-limited status line on stderr: rewritten in place on a terminal, else logged."""
-
-    def __init__(self, stream: TextIO = sys.stderr, period_s: float | None = None) -> None:
-        self.stream = stream
-        self.tty = stream.isatty()
-        self.period_s = period_s if period_s is not None else (0.5 if self.tty else 5.0)
-        self._last = 0.0
-
-    def show(self, text: str, force: bool = False) -> None:
-        now = time.monotonic()
-        if not force and now - self._last < self.period_s:
-            return
-        self._last = now
-        self.stream.write(f"\r{text}\033[K" if self.tty else f"{text}\n")
-        self.stream.flush()
-
-    def end(self) -> None:
-        if self.tty:
-            self.stream.write("\n")
-
-
 def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     parser = argparse.ArgumentParser(prog="record", description=__doc__.split("\n")[0])
     parser.add_argument("topics", nargs="*", help=f"topics (default: {' '.join(RECORD_TOPICS)})")
@@ -261,7 +240,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
-    status = StatusLine()
+    progress = ProgressLine("messages")
     try:
         with writer:
             node = Recorder(args.topics or RECORD_TOPICS, writer, StampClock())
@@ -270,8 +249,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             flushed = time.monotonic()
             while not stop:
                 executor.spin_once(timeout_sec=0.1)
-                status.show(f"record: {writer.messages_written} messages, "
-                            f"{writer.bytes_written / 1e6:.1f} MB -> {output}")
+                progress(writer.messages_written, None,
+                         f"{writer.bytes_written / 1e6:.1f} MB -> {output}")
                 if time.monotonic() - flushed > 1.0:
                     writer.flush()
                     flushed = time.monotonic()
@@ -282,9 +261,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         rclpy.try_shutdown()
         for sig, handler in previous.items():
             signal.signal(sig, handler)
-    status.show(f"record: wrote {writer.messages_written} messages "
-                f"({writer.bytes_written / 1e6:.1f} MB) to {output}", force=True)
-    status.end()
+    progress.close()
+    print(f"record: wrote {writer.messages_written} messages "
+          f"({writer.bytes_written / 1e6:.1f} MB) to {output}", file=sys.stderr)
     return 0
 
 
