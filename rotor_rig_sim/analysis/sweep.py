@@ -5,7 +5,9 @@ started from its static equilibrium, integrated with fixed-step RK4 at a whole n
 steps per revolution (as in the paper), a transient discarded, then sampled once per
 revolution (the keyphasor's Poincaré section) and at a finer rate for spectra and orbits.
 Points run in parallel on all cores (numba `prange`); each point depends only on its own
-parameters, so results are bitwise identical whatever the thread count or chunking.
+parameters, so results are bitwise identical whatever the thread count, the chunking or the
+executor: given one (`rotor_diagnostics.jobs.executor`, e.g. a Dask cluster), chunks run as
+its tasks and come back to this process, which alone writes the output directory.
 
 A sweep may run in chunks of points into an output directory: each chunk is saved as it
 completes, and running the same sweep into the same directory again reuses the finished
@@ -23,12 +25,14 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import fields, replace
+from concurrent.futures import Executor
 from pathlib import Path
 
 import numba
 import numpy as np
 from numba import njit, prange
 
+from rotor_diagnostics.jobs.executor import InlineExecutor, run_tasks
 from rotor_rig_sim.analysis.result import SweepError, SweepResult, atomic_write
 from rotor_rig_sim.core.config import RigConfig
 from rotor_rig_sim.core.integrator import rk4_step
@@ -130,7 +134,7 @@ def run_sweep(config: RigConfig, live: LiveParameters, parameter: str, values: n
               steps_per_rev: int = 256, samples_per_rev: int = 32, *,
               output_dir: str | Path | None = None, chunk_points: int | None = None,
               progress: ProgressCallback | None = None, chunk_limit: int | None = None,
-              overwrite: bool = False) -> SweepResult:
+              overwrite: bool = False, executor: Executor | None = None) -> SweepResult:
     """Run one constant-speed point per value of `parameter`.
 
     Args:
@@ -149,6 +153,8 @@ def run_sweep(config: RigConfig, live: LiveParameters, parameter: str, values: n
             every chunk.
         chunk_limit: compute at most this many new chunks, then raise SweepIncomplete.
         overwrite: replace chunks of a different sweep in output_dir instead of failing.
+        executor: runs the chunks (all submitted at once); None computes them here, one
+            after the other, on all cores.
 
     Raises:
         SweepError: a bad setting, or output_dir holds chunks of a different sweep.
@@ -190,20 +196,20 @@ def run_sweep(config: RigConfig, live: LiveParameters, parameter: str, values: n
             done += stop - start
     if progress:
         progress(done, n)
-    computed = 0
     started = time.perf_counter()
-    for index, start, stop in pending:
-        if chunk_limit is not None and computed >= chunk_limit:
-            raise SweepIncomplete(done, n)
+    todo = pending if chunk_limit is None else pending[:chunk_limit]
+    tasks = ((key, (states[key[1]:key[2]].copy(), ps[key[1]:key[2]], omegas[key[1]:key[2]], settings))
+             for key in todo)
+    for (index, start, stop), chunk in run_tasks(executor or InlineExecutor(), compute_chunk, tasks):
         sl = slice(start, stop)
-        chunk_started = time.perf_counter()
-        _run_chunk(states[sl].copy(), ps[sl], omegas[sl], settings, poincare[sl], history[sl], refinement[sl])
+        poincare[sl], history[sl], refinement[sl], seconds = chunk
         if store:
-            store.save(index, poincare[sl], history[sl], refinement[sl], time.perf_counter() - chunk_started)
-        computed += 1
+            store.save(index, poincare[sl], history[sl], refinement[sl], seconds)
         done += stop - start
         if progress:
             progress(done, n)
+    if len(todo) < len(pending):
+        raise SweepIncomplete(done, n)
     meta = {**settings, "step_refinement": refinement, "clearance_m": config.bearing.clearance_m,
             "live": {f.name: getattr(live, f.name) for f in fields(live)},
             "omega_rad_s": omega_rad_s, "compute_s": time.perf_counter() - started,
@@ -234,6 +240,21 @@ def _prepare(config: RigConfig, live: LiveParameters, parameter: str, values: np
         ps[j] = point_parameters(config, point_live, omega)
         states[j, :8] = static_equilibrium(config, omega, ps[j])
     return omegas, ps, states
+
+
+def compute_chunk(states: np.ndarray, ps: np.ndarray, omegas: np.ndarray, settings: dict
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """One chunk of points: (Poincaré points, history, step refinement, compute seconds).
+
+    A top-level function of plain arrays, so an executor's worker process can run it.
+    """
+    started = time.perf_counter()
+    n, n_keep = states.shape[0], settings["n_keep"]
+    poincare = np.empty((n, n_keep, 8))
+    history = np.empty((n, n_keep * settings["samples_per_rev"], 8))
+    refinement = np.ones(n, dtype=np.int64)
+    _run_chunk(states, ps, omegas, settings, poincare, history, refinement)
+    return poincare, history, refinement, time.perf_counter() - started
 
 
 def _run_chunk(states: np.ndarray, ps: np.ndarray, omegas: np.ndarray, settings: dict, poincare: np.ndarray,

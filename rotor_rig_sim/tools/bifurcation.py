@@ -25,6 +25,7 @@ import numpy as np
 from rotor_rig_sim.core.config import ConfigError, load_config
 from rotor_rig_sim.core.simulator import LIMITS, LiveParameters, ParameterError, validate_change
 from rotor_diagnostics.core.progress import ProgressLine
+from rotor_diagnostics.jobs.executor import ExecutorError, add_executor_arguments, open_executor
 from rotor_rig_sim.analysis.instability import NO_INSTABILITY, instability_bands
 from rotor_rig_sim.analysis.result import SweepError, SweepResult
 from rotor_rig_sim.analysis.sweep import SWEEPABLE, run_sweep
@@ -67,6 +68,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--overwrite", action="store_true",
                         help="replace chunks of a different sweep found in the output directory")
     parser.add_argument("--no-plots", action="store_true", help="write the data only")
+    add_executor_arguments(parser, jobs=False)
     return parser
 
 
@@ -207,11 +209,14 @@ def main(argv: list[str] | None = None) -> int:
         if parameter == "omega_rad_s":
             point_values = [_speed_si(v, args.unit) for v in point_values]
         output = args.output or Path("out") / "bifurcation" / f"{config.name}_{args.sweep}"
-        result = run_sweep(config, live, parameter, values, omega, n_transient=args.transient_revs,
-                           n_keep=args.revs, steps_per_rev=args.steps_per_rev,
-                           samples_per_rev=args.samples_per_rev, output_dir=output,
-                           progress=ProgressLine("points", resumable=True), overwrite=args.overwrite)
-    except (ConfigError, ArgumentError, SweepError) as error:
+        with open_executor(args.scheduler, inline=True) as executor:
+            result = run_sweep(config, live, parameter, values, omega,
+                               n_transient=args.transient_revs, n_keep=args.revs,
+                               steps_per_rev=args.steps_per_rev,
+                               samples_per_rev=args.samples_per_rev, output_dir=output,
+                               progress=ProgressLine("points", resumable=True),
+                               overwrite=args.overwrite, executor=executor)
+    except (ConfigError, ArgumentError, SweepError, ExecutorError) as error:
         print(f"bifurcation: error: {' '.join(str(error).split())}", file=sys.stderr)
         return 2
     except OSError as error:

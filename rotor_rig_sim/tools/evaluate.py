@@ -1,6 +1,7 @@
 """`evaluate`: score a classifier on the simulated fault matrix, offline (no ROS graph).
 
-    evaluate [--matrix FILE] [--classifier SPEC] [--only NAME ...] [--jobs N] [--report FILE]
+    evaluate [--matrix FILE] [--classifier SPEC] [--only NAME ...] [--jobs N] [--scheduler ADDRESS]
+             [--report FILE]
 
 Runs every scenario of the matrix (default: the shipped `config/fault_matrix.yaml`) through
 the rig simulator and the diagnostics pipeline, prints the confusion matrix, per-class
@@ -38,6 +39,7 @@ from typing import NoReturn, Sequence
 from rotor_diagnostics.core.loader import ClassifierSpecError
 from rotor_diagnostics.core.monitor import classifier_factory
 from rotor_diagnostics.core.progress import ProgressLine
+from rotor_diagnostics.jobs.executor import ExecutorError, add_executor_arguments
 from rotor_rig_sim.tools.matrix import DEFAULT_MATRIX, MatrixError, ScenarioRunError, load_matrix, \
     run_matrix
 
@@ -47,16 +49,6 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> NoReturn:
         self.exit(2, f"{self.prog}: error: {message}\n")
-
-
-def _jobs(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number of processes, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"needs at least 1 process, got {value}")
-    return value
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -72,8 +64,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--only", nargs="+", default=None, metavar="NAME",
                         help="run only these scenarios (a name, a name without its @noise "
                              "suffix, or a pattern like 'tr_whirl*')")
-    parser.add_argument("--jobs", type=_jobs, default=None, metavar="N",
-                        help="worker processes (default: all CPU cores)")
+    add_executor_arguments(parser)
     parser.add_argument("--report", default=None, metavar="FILE",
                         help="also write the full results as JSON to FILE")
     return parser
@@ -97,8 +88,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     try:
         result = run_matrix(matrix, classifier=args.classifier, jobs=args.jobs,
-                            progress=ProgressLine("scenarios"))
-    except ScenarioRunError as error:
+                            progress=ProgressLine("scenarios"), scheduler=args.scheduler)
+    except (ScenarioRunError, ExecutorError) as error:
         parser.error(str(error))
     print(result.table())
     if args.report is not None:

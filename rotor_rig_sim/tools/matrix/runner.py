@@ -7,13 +7,12 @@ involved, and each scenario's seed makes its run deterministic.
 from __future__ import annotations
 
 import math
-import multiprocessing
 import os
 import time
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import replace
 from typing import Any, Callable
 
+from rotor_diagnostics.jobs.executor import open_executor, run_tasks
 from rotor_diagnostics.core.monitor import Monitor, classifier_factory
 from rotor_diagnostics.core.pipeline import Assessment
 from rotor_diagnostics.core.scoring import EvaluationResult, ScenarioRun, WindowRecord, score
@@ -107,25 +106,23 @@ def _run_guarded(matrix: FaultMatrix, scenario: MatrixScenario, spec: str | None
                                f"failed: {type(error).__name__}: {error}") from None
 
 
-def _run_job(job: tuple[FaultMatrix, MatrixScenario, str | None]) -> ScenarioRun:
-    """Process-pool entry point (top level, so it works with the spawn start method)."""
-    matrix, scenario, spec = job
-    return _run_guarded(matrix, scenario, spec)
-
-
 def run_matrix(matrix: FaultMatrix, classifier: str | None = None, jobs: int | None = None,
-               progress: Callable[[int, int, str], None] | None = None) -> EvaluationResult:
+               progress: Callable[[int, int, str], None] | None = None,
+               scheduler: str | None = None) -> EvaluationResult:
     """Run every scenario of `matrix` and score the classifier named by `classifier`.
 
     Args:
         matrix: the (possibly `select`-ed) matrix.
         classifier: `module:name` or `file.py:name`; None = the package's rules.
-        jobs: worker processes (default: the CPU count); 1 runs in this process.
+        jobs: local worker processes (default: the CPU count); 1 runs in this process.
         progress: called as progress(done, total, note) after each scenario (a `ProgressLine`).
+        scheduler: a Dask scheduler address to run the scenarios on (see
+            `rotor_diagnostics.jobs.executor`); the scores are the same.
 
     Raises:
         ClassifierSpecError: the classifier cannot be loaded (checked before any run).
         ScenarioRunError: a scenario failed (the classifier raised or returned no Verdict).
+        ExecutorError: the scheduler cannot be reached.
     """
     classifier_factory(classifier or "")  # a spec that cannot be loaded fails before any run
     jobs = max(1, min(jobs or os.cpu_count() or 1, len(matrix.scenarios)))
@@ -133,31 +130,13 @@ def run_matrix(matrix: FaultMatrix, classifier: str | None = None, jobs: int | N
     # Longest first, so the last scenario to start is a short one.
     order = sorted(matrix.scenarios, key=lambda s: -s.end_s)
     runs: dict[str, ScenarioRun] = {}
-    total = len(order)
-
-    def report(run: ScenarioRun) -> None:
-        if progress is not None:
-            progress(len(runs), total, f"{run.name}: {run.duration_s:g} s sim in {run.wall_s:.1f} s")
-
-    if jobs == 1:
-        for scenario in order:
-            run = _run_guarded(matrix, scenario, classifier)
-            runs[run.name] = run
-            report(run)
-    else:
-        context = multiprocessing.get_context("spawn")
-        with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
-            futures = [pool.submit(_run_job, (matrix, s, classifier)) for s in order]
-            try:
-                for future in as_completed(futures):
-                    run = future.result()
-                    runs[run.name] = run
-                    report(run)
-            except BaseException:
-                for future in futures:
-                    future.cancel()
-                raise
+    with open_executor(scheduler, jobs) as executor:
+        tasks = ((s.name, (matrix, s, classifier)) for s in order)
+        for name, run in run_tasks(executor, _run_guarded, tasks):
+            runs[name] = run
+            if progress is not None:
+                progress(len(runs), len(order),
+                         f"{run.name}: {run.duration_s:g} s sim in {run.wall_s:.1f} s")
     ordered = [runs[s.name] for s in matrix.scenarios]
     return score(ordered, matrix.grace_revolutions, classifier=classifier or "rules (default)",
                  matrix_name=matrix.name, wall_s=time.perf_counter() - began, jobs=jobs)
-

@@ -7,6 +7,7 @@ import sys
 import time
 from pathlib import Path
 
+from rotor_diagnostics.jobs.executor import ExecutorError, add_executor_arguments, open_executor
 from rotor_rig_sim.tools import plots
 from rotor_rig_sim.tools.paper.figures import draw_figures
 from rotor_rig_sim.tools.paper.render import render
@@ -21,6 +22,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="coarse smoke run (numbers not the report's)")
     parser.add_argument("--docs", type=Path, help="where paper-reproduction.md and figures/ go (default docs/)")
     parser.add_argument("--work", type=Path, help="sweep chunks and data (default out/paper)")
+    add_executor_arguments(parser, jobs=False)
     args = parser.parse_args(argv)
     settings = QUICK if args.quick else Settings()
     docs = args.docs or (Path("out") / "paper-quick" if args.quick else DOCS)
@@ -29,7 +31,12 @@ def main(argv: list[str] | None = None) -> int:
     figures.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     plots.DPI = 100
-    context = run_sweeps(settings, work)
+    try:
+        with open_executor(args.scheduler, inline=True) as executor:
+            context = run_sweeps(settings, work, executor)
+    except ExecutorError as error:
+        print(f"paper: error: {error}", file=sys.stderr)
+        return 2
     written = draw_figures(context, figures)
     text = render(context, [p.relative_to(docs).as_posix() for p in written])
     report = docs / "paper-reproduction.md"

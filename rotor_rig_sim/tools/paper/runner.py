@@ -5,6 +5,7 @@ from __future__ import annotations
 import sys
 import time
 from dataclasses import replace
+from concurrent.futures import Executor
 from pathlib import Path
 
 import numpy as np
@@ -23,9 +24,10 @@ from rotor_rig_sim.tools.paper.summary import Context, Summary
 class Runner:
     """Runs (or resumes) the sweeps into the work directory, reporting progress."""
 
-    def __init__(self, work: Path, settings: Settings):
+    def __init__(self, work: Path, settings: Settings, executor: Executor | None = None):
         self.work = work
         self.settings = settings
+        self.executor = executor
         self.started = time.perf_counter()
         self.points = 0
         self.reused = 0
@@ -37,7 +39,8 @@ class Runner:
         result = run_sweep(config, live, "omega_rad_s", values, n_transient=self.settings.transient,
                            n_keep=keep or self.settings.keep, steps_per_rev=self.settings.steps_per_rev,
                            samples_per_rev=samples_per_rev, output_dir=self.work / key,
-                           progress=ProgressLine("points", resumable=True), overwrite=True)
+                           progress=ProgressLine("points", resumable=True), overwrite=True,
+                           executor=self.executor)
         result.save(self.work / key, station="disk_c")
         self.points += values.size
         self.reused += int(result.meta["reused_points"])
@@ -57,9 +60,10 @@ def paper_live(config: RigConfig, case: Case) -> LiveParameters:
                    stator_stiffness=case.kc_n_per_m)
 
 
-def run_sweeps(settings: Settings, work: Path) -> Context:
-    """Every sweep of the report, run or resumed in `work`, with the numbers it quotes."""
-    runner = Runner(work, settings)
+def run_sweeps(settings: Settings, work: Path, executor: Executor | None = None) -> Context:
+    """Every sweep of the report, run or resumed in `work` (on `executor`, default this
+    process), with the numbers it quotes."""
+    runner = Runner(work, settings, executor)
     paper_rig = load_config("paper_rig.yaml")
     test_rig = load_config("test_rig.yaml")
     speeds = np.linspace(*PAPER_SPEEDS, settings.paper_points)
