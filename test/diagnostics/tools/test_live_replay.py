@@ -30,26 +30,22 @@ staleness timer); that verdict is about no data at all, so it is not compared. T
 from __future__ import annotations
 
 import json
-import os
 import signal
 import subprocess
-import sys
-import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pytest
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
 
 from rotor_diagnostics.bags import BagReader, read_probe_blocks
+from support.paths import DIAGNOSTICS_PARAMS as PARAMS_FILE
+from support.processes import interrupt, run
+from support.ros_client import RosTestClient
 
-REPO = Path(__file__).resolve().parent.parent
-PARAMS_FILE = REPO / "config" / "diagnostics.yaml"
+pytestmark = [pytest.mark.ros, pytest.mark.slow]
+
 REALTIME_FACTOR = 2.0
 START_RPM = 2200.0             # below the whirl threshold: normal
 SPEED_RPM = 2600.0             # light oil whirl
@@ -77,18 +73,9 @@ def collapse(items: list[str]) -> list[str]:
     return [c for i, c in enumerate(items) if i == 0 or c != items[i - 1]]
 
 
-@pytest.fixture
-def peer() -> Iterator[Node]:
-    context = Context()
-    rclpy.init(context=context)
-    node = rclpy.create_node("live_replay_peer", context=context)
-    yield node
-    node.destroy_node()
-    rclpy.shutdown(context=context)
-
-
 def test_replay_of_a_live_bag_gives_the_live_verdicts(
-        tmp_path: Path, peer: Node, spawn_process: Callable[..., subprocess.Popen]) -> None:
+        tmp_path: Path, ros_client: RosTestClient,
+        spawn_process: Callable[..., subprocess.Popen]) -> None:
     scenario = tmp_path / "whirl_then_tighten.yaml"
     scenario.write_text(
         "name: whirl_then_tighten\n"
@@ -99,8 +86,6 @@ def test_replay_of_a_live_bag_gives_the_live_verdicts(
         f"  - {{at_s: {TIGHTEN_AT_S}, set: {{rub_clearance: 0.05e-3}}}}\n"
         f"end_s: {END_S}\n")
     bag = tmp_path / "live"
-    executor = SingleThreadedExecutor(context=peer.context)
-    executor.add_node(peer)
     sim_time = [0.0]
 
     def on_state(msg: DiagnosticArray) -> None:
@@ -109,22 +94,16 @@ def test_replay_of_a_live_bag_gives_the_live_verdicts(
                 if kv.key == "sim_time_s":
                     sim_time[0] = float(kv.value)
 
-    peer.create_subscription(DiagnosticArray, "rotor/rig_state", on_state, 10)
+    ros_client.subscribe(DiagnosticArray, "rotor/rig_state", on_state, 10)
 
     def spin_until(cond: Callable[[], bool], timeout_s: float, what: str,
                    procs: tuple[subprocess.Popen, ...]) -> None:
-        end = time.monotonic() + timeout_s
-        while not cond():
-            for proc in procs:
-                assert proc.poll() is None, \
-                    f"{proc.args[0]} exited while waiting for {what}:\n{proc.log_path.read_text()}"
-            assert time.monotonic() < end, f"timed out after {timeout_s} s waiting for {what}"
-            executor.spin_once(timeout_sec=0.05)
+        ros_client.spin_until(cond, timeout_s, procs, what)
 
     diag = spawn_process(["diagnostics", "--ros-args", "--params-file", str(PARAMS_FILE)])
     record = spawn_process(["record", "-o", str(bag)])
     # Both subscribe at start-up; the rig starts once they do, so they get its first blocks.
-    spin_until(lambda: peer.count_subscribers("/rotor/probes") >= 2, READY_TIMEOUT_S,
+    spin_until(lambda: ros_client.count_subscribers("/rotor/probes") >= 2, READY_TIMEOUT_S,
                "diagnostics and record to subscribe to rotor/probes", (diag, record))
     rig = spawn_process(["rig_sim", "--ros-args", "-p", "config_file:=test_rig.yaml",
                          "-p", f"speed_rpm:={START_RPM!r}", "-p", "rub_clearance:=0.002",
@@ -132,14 +111,11 @@ def test_replay_of_a_live_bag_gives_the_live_verdicts(
                          "-p", f"scenario_file:={scenario}"])
     spin_until(lambda: sim_time[0] >= END_S, READY_TIMEOUT_S + END_S / REALTIME_FACTOR * 4,
                f"{END_S} s of sim time", (diag, record, rig))
-    executor.remove_node(peer)
     # Stop the recorder first, while the monitor still runs: the bag then holds no verdict
     # from after the data it holds (a stopped rig would make the live node go STALE).
-    os.killpg(record.pid, signal.SIGINT)
-    assert record.wait(timeout=30) == 0, record.log_path.read_text()
+    assert interrupt(record, signal.SIGINT, timeout_s=30) == 0, record.log_path.read_text()
     for proc in (rig, diag):
-        os.killpg(proc.pid, signal.SIGINT)
-        assert proc.wait(timeout=30) == 0, proc.log_path.read_text()
+        assert interrupt(proc, signal.SIGINT, timeout_s=30) == 0, proc.log_path.read_text()
 
     # ---- what the bag holds: the live stream and the live verdicts
     with BagReader(bag) as reader:
@@ -191,10 +167,8 @@ def test_replay_of_a_live_bag_gives_the_live_verdicts(
 
     # ---- the same bag, offline, through the CLI
     report = tmp_path / "replay.json"
-    out = subprocess.run([sys.executable, "-m", "rotor_diagnostics.tools.replay", str(bag),
-                          "--params-file", str(PARAMS_FILE), "--report", str(report)],
-                         capture_output=True, text=True, timeout=300, cwd=REPO,
-                         env={**os.environ, "PYTHONPATH": str(REPO)})
+    out = run(["-m", "rotor_diagnostics.tools.replay", str(bag), "--params-file",
+               str(PARAMS_FILE), "--report", str(report)], timeout_s=300)
     assert out.returncode == 0, out.stderr
     replayed = json.loads(report.read_text())
     assert replayed["blocks"] == len(blocks) and replayed["stopped"] is None

@@ -2,9 +2,10 @@
 
 The node runs as a subprocess (``python -m rotor_rig_sim.ros.node``, as ``ros2 run`` would run
 the console script) on this session's isolated DDS domain; an in-test rclpy node in its own
-context subscribes and calls the services. Pure parts (scenario loading and playing, block
-pacing) are tested directly. The first start of a node may compile numba kernels (~10 s),
-so readiness waits are generous; nothing sleeps blindly.
+context (the shared ``ros_client``) subscribes and calls the services. Block pacing, a pure
+part of the node, is tested directly; scenarios are in rig/core/test_sim_scenario.py and the
+demo's helpers in rig/tools/test_demo_verdicts.py. The first start of a node may compile
+numba kernels (~10 s), so readiness waits are generous; nothing sleeps blindly.
 """
 
 from __future__ import annotations
@@ -12,42 +13,30 @@ from __future__ import annotations
 import math
 import subprocess
 import time
-from collections.abc import Callable, Iterator
-from pathlib import Path
+from collections.abc import Callable
 
 import numpy as np
 import pytest
-import rclpy
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import Parameter as ParameterMsg
-from rcl_interfaces.msg import ParameterType, ParameterValue
-from rcl_interfaces.srv import GetParameters, SetParameters, SetParametersAtomically
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 
-from rotor_rig_sim.tools.demo.story import PHASES
-from rotor_rig_sim.tools.demo.verdicts import PhaseStats, Snapshot, print_summary, \
-    strongest_subsynchronous
-from rotor_rig_sim.ros.node import Pacer
 from rotor_diagnostics.core.stream import CHANNEL_LABEL, CHANNELS, decode_message
-from rotor_rig_sim.core.scenario import ScenarioError, ScenarioPlayer, load_scenario, \
-    scenario_from_dict
+from rotor_rig_sim.ros.node import Pacer
+from support.paths import REPO_ROOT
+from support.ros_client import RosTestClient, double, integer, string
 
 NODE = ["-m", "rotor_rig_sim.ros.node", "--ros-args"]
 READY_TIMEOUT_S = 90.0     # first start compiles the numba kernels
-SERVICE_TIMEOUT_S = 20.0
 SAMPLE_RATE_HZ = 10_000.0
 BLOCK_SAMPLES = 200
 PROBE_QOS = QoSProfile(depth=500, history=HistoryPolicy.KEEP_LAST,
                        reliability=ReliabilityPolicy.BEST_EFFORT)
-REPO_ROOT = Path(__file__).resolve().parent.parent
-SCENARIOS = ("paper_experiment_1", "paper_experiment_2", "paper_experiment_3", "run_up_4000")
+NODE_NAME = "rig_sim"
 
 
 def rig_args(**parameters: object) -> list[str]:
@@ -61,22 +50,19 @@ def rig_args(**parameters: object) -> list[str]:
 
 
 class RigClient:
-    """An in-test node that records what rig_sim publishes and calls its services."""
+    """What rig_sim publishes, recorded through the shared ROS test client, and its services."""
 
-    def __init__(self, context: Context):
-        self.node = Node("rig_test_client", context=context)
-        self.executor = SingleThreadedExecutor(context=context)
-        self.executor.add_node(self.node)
+    def __init__(self, ros: RosTestClient):
+        self.ros = ros
         self.blocks: list = []
         self.states: list[DiagnosticStatus] = []
         self.clock: list[float] = []
+        self.raw_layouts: list = []
         # Best effort like the publisher, with room for a few seconds of blocks: a loaded
         # CI machine may not spin this process for a while.
-        self.node.create_subscription(Float64MultiArray, "rotor/probes", self._on_probes,
-                                      PROBE_QOS)
-        self.node.create_subscription(DiagnosticArray, "rotor/rig_state", self._on_state, 50)
-        self.node.create_subscription(Clock, "/clock", self._on_clock, 50)
-        self.raw_layouts: list = []
+        ros.subscribe(Float64MultiArray, "rotor/probes", self._on_probes, PROBE_QOS)
+        ros.subscribe(DiagnosticArray, "rotor/rig_state", self._on_state, 50)
+        ros.subscribe(Clock, "/clock", self._on_clock, 50)
 
     def _on_probes(self, msg: Float64MultiArray) -> None:
         self.raw_layouts.append([(d.label, d.size, d.stride) for d in msg.layout.dim])
@@ -96,49 +82,26 @@ class RigClient:
 
     def spin_until(self, condition: Callable[[], bool], timeout_s: float,
                    proc: subprocess.Popen | None = None, what: str = "condition") -> None:
-        end = time.monotonic() + timeout_s
-        while not condition():
-            if proc is not None and proc.poll() is not None:
-                pytest.fail(f"rig_sim exited with {proc.returncode} while waiting for {what}:\n"
-                            + proc.log_path.read_text()[-3000:])
-            if time.monotonic() > end:
-                pytest.fail(f"timed out after {timeout_s:g} s waiting for {what}")
-            self.executor.spin_once(timeout_sec=0.05)
+        self.ros.spin_until(condition, timeout_s, () if proc is None else (proc,), what)
 
     def spin_for(self, seconds: float) -> None:
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=0.02)
+        self.ros.spin_for(seconds)
 
     def wait_ready(self, proc: subprocess.Popen) -> None:
         self.spin_until(lambda: len(self.blocks) >= 2 and len(self.states) >= 2, READY_TIMEOUT_S,
                         proc, "the first probe blocks and rig states")
 
     def call(self, srv_type, name: str, request):
-        client = self.node.create_client(srv_type, name)
-        try:
-            if not client.wait_for_service(timeout_sec=SERVICE_TIMEOUT_S):
-                pytest.fail(f"service {name} not available")
-            future = client.call_async(request)
-            self.spin_until(future.done, SERVICE_TIMEOUT_S, what=f"the reply of {name}")
-            return future.result()
-        finally:
-            self.node.destroy_client(client)
+        return self.ros.call(srv_type, name, request)
 
     def set_parameters(self, *params: ParameterMsg) -> list:
-        reply = self.call(SetParameters, "/rig_sim/set_parameters",
-                          SetParameters.Request(parameters=list(params)))
-        return list(reply.results)
+        return self.ros.set_parameters(NODE_NAME, *params)
 
     def set_atomically(self, *params: ParameterMsg):
-        reply = self.call(SetParametersAtomically, "/rig_sim/set_parameters_atomically",
-                          SetParametersAtomically.Request(parameters=list(params)))
-        return reply.result
+        return self.ros.set_parameters_atomically(NODE_NAME, *params)
 
     def get_parameters(self, *names: str) -> dict[str, object]:
-        reply = self.call(GetParameters, "/rig_sim/get_parameters",
-                          GetParameters.Request(names=list(names)))
-        return {name: _value(v) for name, v in zip(names, reply.values)}
+        return self.ros.get_parameters(NODE_NAME, *names)
 
     def latest_values(self) -> dict[str, str]:
         return {kv.key: kv.value for kv in self.states[-1].values}
@@ -165,42 +128,10 @@ class RigClient:
         self.spin_until(arrived, timeout_s, proc, what)
         return found[0]
 
-    def close(self) -> None:
-        self.executor.remove_node(self.node)
-        self.node.destroy_node()
-        self.executor.shutdown()
-
-
-def _value(value: ParameterValue) -> object:
-    return {ParameterType.PARAMETER_DOUBLE: value.double_value,
-            ParameterType.PARAMETER_INTEGER: value.integer_value,
-            ParameterType.PARAMETER_STRING: value.string_value,
-            ParameterType.PARAMETER_BOOL: value.bool_value}.get(value.type)
-
-
-def double(name: str, value: float) -> ParameterMsg:
-    return ParameterMsg(name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
-                                                        double_value=value))
-
-
-def integer(name: str, value: int) -> ParameterMsg:
-    return ParameterMsg(name=name, value=ParameterValue(type=ParameterType.PARAMETER_INTEGER,
-                                                        integer_value=value))
-
-
-def string(name: str, value: str) -> ParameterMsg:
-    return ParameterMsg(name=name, value=ParameterValue(type=ParameterType.PARAMETER_STRING,
-                                                        string_value=value))
-
 
 @pytest.fixture
-def client() -> Iterator[RigClient]:
-    context = Context()
-    rclpy.init(context=context)
-    rig_client = RigClient(context)
-    yield rig_client
-    rig_client.close()
-    rclpy.shutdown(context=context)
+def client(ros_client: RosTestClient) -> RigClient:
+    return RigClient(ros_client)
 
 
 def contiguous_run(blocks: list) -> list:
@@ -217,8 +148,9 @@ def contiguous_run(blocks: list) -> list:
     return best
 
 
-# --- the node, end to end ---------------------------------------------------------------
+# --- the node, end to end (ros) ---------------------------------------------------------------
 
+@pytest.mark.ros
 def test_real_time_blocks_layout_keyphasor_and_clean_exit(spawn_process, client) -> None:
     proc = spawn_process(rig_args(speed_rpm=1800.0, realtime_factor=1.0))
     client.wait_ready(proc)
@@ -266,6 +198,7 @@ def test_real_time_blocks_layout_keyphasor_and_clean_exit(spawn_process, client)
     assert "Traceback" not in log and "Error" not in log, log[-2000:]
 
 
+@pytest.mark.ros
 def test_live_parameters_rejections_reset_and_clock(spawn_process, client) -> None:
     proc = spawn_process(rig_args(speed_rpm=1800.0, realtime_factor=5.0, publish_clock=True))
     client.wait_ready(proc)
@@ -325,6 +258,7 @@ def test_live_parameters_rejections_reset_and_clock(spawn_process, client) -> No
     assert all(b > a for a, b in zip(times, times[1:])), "sample time went back at reset"
 
 
+@pytest.mark.ros
 def test_scenario_steps_are_applied_as_parameters(spawn_process, client, tmp_path) -> None:
     scenario = tmp_path / "stiffen.yaml"
     scenario.write_text(yaml.safe_dump({
@@ -351,6 +285,7 @@ def test_scenario_steps_are_applied_as_parameters(spawn_process, client, tmp_pat
     assert "Traceback" not in proc.log_path.read_text()
 
 
+@pytest.mark.ros
 def test_startup_errors_exit_2_with_one_line(spawn_process, tmp_path) -> None:
     bad_config = tmp_path / "bad_rig.yaml"
     config = yaml.safe_load((REPO_ROOT / "config" / "test_rig.yaml").read_text())
@@ -372,59 +307,6 @@ def test_startup_errors_exit_2_with_one_line(spawn_process, tmp_path) -> None:
         assert lines[0].startswith("rig_sim: ") and cases[what][1] in lines[0], (what, lines)
 
 
-# --- scenarios (pure) -------------------------------------------------------------------
-
-@pytest.mark.parametrize("name", SCENARIOS)
-def test_shipped_scenarios_load(name: str) -> None:
-    scenario = load_scenario(name)
-    assert scenario.name == name
-    assert scenario.description and scenario.duration_s > scenario.steps[-1].at_s
-    assert scenario.steps[0].at_s == 0.0 and "speed_rpm" in scenario.steps[0].changes
-
-
-def test_paper_experiment_1_tightens_the_rub_bar_at_26_81_s() -> None:
-    scenario = load_scenario("paper_experiment_1")
-    player = ScenarioPlayer(scenario)
-    assert [s.changes for s in player.due(0.0)] == [
-        {"speed_rpm": 2600.0, "speed_ramp_rpm_per_s": 200.0, "rub_clearance": 2.0e-3}]
-    assert player.due(26.80) == []
-    (tighten,) = player.due(26.82)
-    assert list(tighten.changes) == ["rub_clearance"] and tighten.changes["rub_clearance"] < 0.2e-3
-    assert player.due(1e3) == [] and player.finished(41.81) and not player.finished(41.0)
-    player.rewind()
-    assert len(player.due(1e3)) == 2
-
-
-@pytest.mark.parametrize("text, message", [
-    ("steps: [{at_s: 1, set: {rub_clearance: 5}}]",
-     "steps[0].set.rub_clearance: rub_clearance = 5 m is outside [1e-06, 0.1] m"),
-    ("steps: [{at_s: 0, set: {speed_rpm: 1}}, {at_s: 1, set: {rub_clearence: 1e-4}}]",
-     "steps[1].set.rub_clearence: unknown parameter"),
-    ("steps: [{at_s: 2, set: {speed_rpm: 1}}, {at_s: 1, set: {speed_rpm: 2}}]",
-     "steps[1].at_s = 1 s is not after steps[0].at_s = 2 s"),
-    ("steps: [{at_s: -1, set: {speed_rpm: 1}}]", "steps[0].at_s = -1 s is outside"),
-    ("steps: [{at_s: 0, set: {speed_rpm: fast}}]", "steps[0].set.speed_rpm: speed_rpm must be a number"),
-    ("steps: [{at_s: 0, set: {speed_rpm: .nan}}]", "speed_rpm must be finite"),
-    ("steps: [{at_s: 0, sett: {speed_rpm: 1}}]", "steps[0].sett: unknown key"),
-    ("steps: [{at_s: 5, set: {speed_rpm: 1}}]\nend_s: 1", "end_s = 1 s is before the last step"),
-    ("name: x", "steps: expected a non-empty list"),
-])
-def test_invalid_scenarios_name_step_field_and_limit(text: str, message: str) -> None:
-    with pytest.raises(ScenarioError) as raised:
-        scenario_from_dict(yaml.safe_load(text))
-    assert message in str(raised.value)
-
-
-def test_scenario_numbers_written_without_a_dot_are_numbers() -> None:
-    scenario = scenario_from_dict(yaml.safe_load("steps: [{at_s: 0, set: {rub_clearance: 1e-4}}]"))
-    assert scenario.steps[0].changes == {"rub_clearance": 1e-4}
-
-
-def test_missing_scenario_names_where_it_looked() -> None:
-    with pytest.raises(ScenarioError, match="scenario file 'no_such_scenario' not found"):
-        load_scenario("no_such_scenario")
-
-
 # --- pacing (pure) ----------------------------------------------------------------------
 
 def test_pacer_catches_up_without_drift_and_drops_a_hopeless_backlog() -> None:
@@ -438,32 +320,3 @@ def test_pacer_catches_up_without_drift_and_drops_a_hopeless_backlog() -> None:
     assert pacer.due(100.1) == 1        # block 5 at exactly 100.10: on schedule, no drift
     assert pacer.due(105.0) == 1 and pacer.dropped == 1   # 4.9 s behind: start again from now
     assert Pacer(0.0, 0.0).due(123.0) == Pacer.UNLIMITED
-
-
-# --- demo helpers (pure) ----------------------------------------------------------------
-
-def test_demo_finds_a_forward_half_speed_whirl_and_tabulates_phases() -> None:
-    rate, speed_rpm = 10_000.0, 2600.0
-    t = np.arange(10_000) / rate
-    one_x = speed_rpm / 60.0
-    orbit = 800.0 * np.exp(2j * np.pi * 0.48 * one_x * t) + 30.0 * np.exp(2j * np.pi * one_x * t) \
-        + 200.0 * np.exp(-2j * np.pi * 0.48 * one_x * t)   # a weaker reverse line is not whirl
-    hz, ratio, amplitude, one_x_um = strongest_subsynchronous(orbit, rate, speed_rpm)
-    assert ratio == pytest.approx(0.48, abs=0.01) and hz > 0
-    assert amplitude == pytest.approx(800.0, rel=0.05) and one_x_um == pytest.approx(30.0, rel=0.1)
-
-    stats = PhaseStats(PHASES[1], start_s=13.0)
-    stats.snapshots = [Snapshot(13.0 + k, speed_rpm, {s: 100.0 for s in
-                                                      ("bearing_a", "disk_b", "disk_c", "bearing_d")},
-                                hz, ratio, amplitude, one_x_um, 0.85, False, False)
-                       for k in range(8)]
-    lines: list[str] = []
-
-    class Out:
-        def write(self, text: str) -> None:
-            lines.append(text)
-
-    print_summary([stats], out=Out())
-    table = "".join(lines).splitlines()
-    assert len(table) == 3 and "C pk-pk um" in table[0] and PHASES[1].name in table[2]
-    assert "0.48X" in table[2]

@@ -229,6 +229,7 @@ def test_paper_rig_never_produces_nan(paper_rig, b3):
             assert math.isfinite(state.rub_force_c_n)
 
 
+@pytest.mark.slow
 def test_heavy_rub_and_high_friction_stay_finite(test_rig):
     params = replace(LiveParameters.from_config(test_rig, speed_rpm=4500.0), rub_clearance=0.05e-3,
                      stator_stiffness=1e9, rub_friction=1.0)

@@ -1,23 +1,21 @@
 """The `bifurcation` CLI end to end on a tiny sweep, its resuming, and its one-line errors."""
 
 import csv
-import subprocess
-import sys
 
 import numpy as np
 import pytest
 
-from conftest import REPO_ROOT, subprocess_env
 from rotor_rig_sim.analysis.result import SweepResult
 from rotor_rig_sim.tools import bifurcation, plots
+from support.paths import REPO_ROOT
+from support.processes import run
 
 PNG_SIGNATURE = b"\x89PNG\r\n\x1a\n"
 TINY = ["--transient-revs", "10", "--revs", "24", "--steps-per-rev", "128", "--samples-per-rev", "16"]
 
 
 def run_cli(*args, timeout=240):
-    return subprocess.run([sys.executable, "-m", "rotor_rig_sim.tools.bifurcation", *args], capture_output=True,
-                          text=True, env=subprocess_env(), cwd=str(REPO_ROOT), timeout=timeout)
+    return run(["-m", "rotor_rig_sim.tools.bifurcation", *args], timeout_s=timeout)
 
 
 @pytest.fixture(scope="module")
@@ -103,8 +101,7 @@ def test_a_broken_config_file_is_one_line_exit_2(tmp_path, capsys):
 def test_the_console_script_is_declared():
     setup = (REPO_ROOT / "setup.py").read_text()
     assert "bifurcation = rotor_rig_sim.tools.bifurcation:main" in setup
-    assert subprocess.run([sys.executable, "-m", "rotor_rig_sim.tools.bifurcation", "--help"], capture_output=True,
-                          env=subprocess_env(), cwd=str(REPO_ROOT), timeout=60).returncode == 0
+    assert run(["-m", "rotor_rig_sim.tools.bifurcation", "--help"], timeout_s=60).returncode == 0
 
 
 def test_plot_sweep_draws_a_result_with_labelled_axes(speed_run):

@@ -15,7 +15,8 @@ from pathlib import Path
 import pytest
 import yaml
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
+from support.paths import REPO_ROOT
+
 LAUNCH_FILE = REPO_ROOT / "launch" / "rotor_monitoring.launch.py"
 PACKAGE = "rotor_monitoring"
 

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -18,9 +17,9 @@ from rotor_rig_sim.tools.matrix import (CLASSES, FaultMatrix, MatrixError, Scena
 from rotor_rig_sim.core.config import load_config
 from rotor_rig_sim.core.linear import stability_threshold
 from rotor_rig_sim.core.simulator import LiveParameters, RigSimulator, validate_change
+from support.paths import REPO_ROOT
 
-REPO = Path(__file__).resolve().parent.parent
-EXAMPLE = REPO / "docs" / "custom_classifier_example.py"
+EXAMPLE = REPO_ROOT / "docs" / "custom_classifier_example.py"
 
 
 def always_normal(features, context) -> Verdict:
@@ -363,6 +362,7 @@ def test_cli_returns_zero_when_all_targets_pass(monkeypatch, capsys):
     assert "overall: PASS" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_cli_scores_a_user_classifier_file_in_parallel_workers(tmp_path, capsys):
     report = tmp_path / "user.json"
     code = evaluate_cli.main(["--only", "tr_whirl_2700@0.5um", "pr_whip_9500@0.5um", "--jobs", "2",
@@ -425,6 +425,7 @@ def test_bad_matrix_file_exits_2(tmp_path, capsys):
 
 
 # ------------------------------------------------------------------------- the proof
+@pytest.mark.slow
 @pytest.mark.timeout(900)
 def test_full_shipped_matrix_meets_the_targets_with_the_shipped_classifier():
     matrix = load_matrix()

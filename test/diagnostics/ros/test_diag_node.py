@@ -3,10 +3,12 @@
 Both nodes run as subprocesses (the venv's console scripts, as ``ros2 run`` would start
 them) on this session's isolated DDS domain; an in-test rclpy node in its own context
 listens to `/diagnostics`, `rotor/condition` and `rotor/spectrum`, publishes malformed
-probe blocks and calls the parameter services. The diagnostics node reads the shipped
-``config/diagnostics.yaml``. The rig runs test_rig at 4200 r/min, where its oil whip sits
-near the 31 Hz first natural frequency well below ½X. Pure parts (parameter mapping,
-spectrum layout, the classifier guard) are tested directly. Nothing sleeps blindly.
+probe blocks and calls the parameter services (the shared ``ros_client``). The
+diagnostics node reads the shipped ``config/diagnostics.yaml``. The rig runs test_rig at
+4200 r/min, where its oil whip sits near the 31 Hz first natural frequency well below ½X.
+The pure parts are tested directly: parameter mapping and the classifier guard in
+diagnostics/core/test_diag_parameters.py, the spectrum layout and descriptors in
+diagnostics/ros/test_diag_messages.py. Nothing sleeps blindly.
 """
 
 from __future__ import annotations
@@ -14,45 +16,31 @@ from __future__ import annotations
 import os
 import signal
 import time
-from collections.abc import Callable, Iterator
-from dataclasses import fields, replace
-from pathlib import Path
+from collections.abc import Callable
 
 import numpy as np
 import pytest
-import rclpy
-import yaml
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from rcl_interfaces.msg import Parameter as ParameterMsg
-from rcl_interfaces.msg import ParameterType, ParameterValue
-from rcl_interfaces.srv import GetParameters, SetParameters
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
+from rcl_interfaces.msg import ParameterValue
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from std_msgs.msg import Float64MultiArray, MultiArrayDimension, String
 
-from rotor_diagnostics.core.classifier import RuleThresholds, Verdict
-from rotor_diagnostics.core.levels import Level
-from rotor_diagnostics.core.monitor import ClassifierHealth, Monitor, classifier_factory
-from rotor_diagnostics.core.parameters import ALL_PARAMETERS, RULE_PREFIX, settings_from_parameters
-from rotor_diagnostics.ros.node import (SPECTRUM_BINS_LABEL, SPECTRUM_ROWS_LABEL, decode_spectrum,
-                                        spectrum_message)
-from rotor_diagnostics.ros.parameters import descriptor
-from rotor_diagnostics.core.pipeline import CHECKS, DiagnosticsSettings, Spectrum
-from rotor_diagnostics.core.synthetic import Component, PlaneMotion, SyntheticRig
-from rotor_diagnostics.core.stream import CHANNEL_LABEL, CHANNELS, STATIONS
+from rotor_diagnostics.core.pipeline import CHECKS
+from rotor_diagnostics.core.stream import CHANNEL_LABEL, CHANNELS
+from rotor_diagnostics.ros.node import decode_spectrum
+from support.paths import DIAGNOSTICS_PARAMS as PARAMS_FILE
+from support.paths import REPO_ROOT
+from support.ros_client import RosTestClient, double, integer
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
-PARAMS_FILE = REPO_ROOT / "config" / "diagnostics.yaml"
+pytestmark = pytest.mark.ros
+
 READY_TIMEOUT_S = 60.0       # a cold first start compiles the rig's numba kernels
-SERVICE_TIMEOUT_S = 20.0
 WHIP_RPM = 4200.0
 FIRST_NATURAL_HZ = 31.0
 RIG = ["rig_sim", "--ros-args", "-p", "config_file:=test_rig.yaml", "-p",
        f"speed_rpm:={WHIP_RPM!r}", "-p", "realtime_factor:=3.0"]
 DIAG = ["diagnostics", "--ros-args", "--params-file", str(PARAMS_FILE)]
-PARAMS_KEY = "/**/rotor_diagnostics"   # any namespace
 PREFIX = "rotor_diagnostics: "
 
 
@@ -65,23 +53,17 @@ def values(status: DiagnosticStatus) -> dict[str, str]:
 
 
 class DiagClient:
-    """An in-test node: records what the diagnostics nodes publish, injects probe blocks."""
+    """What the diagnostics nodes publish, through the shared ROS test client; injects blocks."""
 
-    def __init__(self, context: Context):
-        self.node = Node("diag_test_client", context=context)
-        self.executor = SingleThreadedExecutor(context=context)
-        self.executor.add_node(self.node)
-        self.arrays: list[DiagnosticArray] = []
-        self.conditions: list[str] = []
-        self.spectra: list[Float64MultiArray] = []
+    def __init__(self, ros: RosTestClient):
+        self.ros = ros
         latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                              durability=DurabilityPolicy.TRANSIENT_LOCAL)
-        self.node.create_subscription(DiagnosticArray, "/diagnostics", self.arrays.append, 50)
-        self.node.create_subscription(String, "rotor/condition",
-                                      lambda m: self.conditions.append(m.data), latched)
-        self.node.create_subscription(Float64MultiArray, "rotor/spectrum", self.spectra.append, 5)
-        self.probes = self.node.create_publisher(Float64MultiArray, "rotor/probes",
-                                                 qos_profile_sensor_data)
+        self.arrays: list[DiagnosticArray] = ros.collect(DiagnosticArray, "/diagnostics", 50)
+        self.conditions: list[str] = ros.collect(String, "rotor/condition", latched,
+                                                 transform=lambda m: m.data)
+        self.spectra: list[Float64MultiArray] = ros.collect(Float64MultiArray, "rotor/spectrum", 5)
+        self.probes = ros.publisher(Float64MultiArray, "rotor/probes", qos_profile_sensor_data)
 
     def latest(self, prefix: str = PREFIX) -> dict[str, DiagnosticStatus]:
         """The statuses of the newest /diagnostics message from the node named by prefix."""
@@ -93,56 +75,21 @@ class DiagClient:
 
     def spin_until(self, condition: Callable[[], bool], timeout_s: float, procs=(),
                    what: str = "condition") -> None:
-        end = time.monotonic() + timeout_s
-        while not condition():
-            for proc in procs:
-                if proc.poll() is not None:
-                    pytest.fail(f"{proc.args[0]} exited with {proc.returncode} while waiting for "
-                                f"{what}:\n" + proc.log_path.read_text()[-3000:])
-            if time.monotonic() > end:
-                pytest.fail(f"timed out after {timeout_s:g} s waiting for {what}")
-            self.executor.spin_once(timeout_sec=0.05)
+        self.ros.spin_until(condition, timeout_s, procs, what)
 
     def spin_for(self, seconds: float) -> None:
-        end = time.monotonic() + seconds
-        while time.monotonic() < end:
-            self.executor.spin_once(timeout_sec=0.02)
+        self.ros.spin_for(seconds)
 
     def set_parameters(self, node: str, *params: ParameterMsg) -> list:
-        reply = self.call(SetParameters, f"/{node}/set_parameters",
-                          SetParameters.Request(parameters=list(params)))
-        return list(reply.results)
+        return self.ros.set_parameters(node, *params)
 
     def get_parameter(self, node: str, name: str) -> ParameterValue:
-        reply = self.call(GetParameters, f"/{node}/get_parameters",
-                          GetParameters.Request(names=[name]))
-        return reply.values[0]
-
-    def call(self, srv_type, name: str, request):
-        client = self.node.create_client(srv_type, name)
-        try:
-            if not client.wait_for_service(timeout_sec=SERVICE_TIMEOUT_S):
-                pytest.fail(f"service {name} not available")
-            future = client.call_async(request)
-            self.spin_until(future.done, SERVICE_TIMEOUT_S, what=f"the reply of {name}")
-            return future.result()
-        finally:
-            self.node.destroy_client(client)
-
-    def close(self) -> None:
-        self.executor.remove_node(self.node)
-        self.node.destroy_node()
-        self.executor.shutdown()
+        return self.ros.get_parameter_values(node, name)[0]
 
 
 @pytest.fixture
-def client() -> Iterator[DiagClient]:
-    context = Context()
-    rclpy.init(context=context)
-    diag_client = DiagClient(context)
-    yield diag_client
-    diag_client.close()
-    rclpy.shutdown(context=context)
+def client(ros_client: RosTestClient) -> DiagClient:
+    return DiagClient(ros_client)
 
 
 def block_message(label: str, sizes: tuple[int, ...], data: np.ndarray) -> Float64MultiArray:
@@ -161,18 +108,9 @@ MALFORMED = {
 NAN_BLOCK = block_message(CHANNEL_LABEL, (len(CHANNELS), 200), np.full(len(CHANNELS) * 200, np.nan))
 
 
-def double(name: str, value: float) -> ParameterMsg:
-    return ParameterMsg(name=name, value=ParameterValue(type=ParameterType.PARAMETER_DOUBLE,
-                                                        double_value=value))
-
-
-def integer(name: str, value: int) -> ParameterMsg:
-    return ParameterMsg(name=name, value=ParameterValue(type=ParameterType.PARAMETER_INTEGER,
-                                                        integer_value=value))
-
-
 # --- the node, end to end ---------------------------------------------------------------
 
+@pytest.mark.slow
 def test_whip_bad_blocks_parameters_classifier_errors_and_stale(spawn_process, client,
                                                                  tmp_path) -> None:
     (tmp_path / "broken_rules.py").write_text(
@@ -308,91 +246,3 @@ def test_startup_errors_exit_2_with_one_line(spawn_process, tmp_path) -> None:
         assert len(lines) == 1, (what, lines)
         assert lines[0].startswith("rotor_diagnostics: ") and cases[what][1] in lines[0], \
             (what, lines)
-
-
-# --- pure parts -------------------------------------------------------------------------
-
-def _defaults() -> dict[str, object]:
-    return {p.name: p.default for p in ALL_PARAMETERS}
-
-
-def test_parameter_defaults_are_the_pipeline_defaults_and_every_rule_is_exposed() -> None:
-    assert settings_from_parameters(_defaults()) == DiagnosticsSettings()
-    exposed = {p.name for p in ALL_PARAMETERS}
-    assert {RULE_PREFIX + f.name for f in fields(RuleThresholds)} <= exposed
-    for p in ALL_PARAMETERS:
-        assert p.description, p.name
-        d = descriptor(p)
-        if p.low is not None:
-            assert d.integer_range or d.floating_point_range, p.name
-
-
-def test_zero_means_none_and_the_shipped_file_is_valid() -> None:
-    values = dict(_defaults(), first_natural_hz=31.0, alert_um=60.0, danger_um=120.0,
-                  rub_clearance_um=0.0)
-    s = settings_from_parameters(values)
-    assert (s.first_natural_hz, s.alert_um, s.danger_um, s.rub_clearance_um) == \
-        (31.0, 60.0, 120.0, None)
-    shipped = yaml.safe_load(PARAMS_FILE.read_text())[PARAMS_KEY]["ros__parameters"]
-    flat = dict(_defaults())
-    for key, value in shipped.items():
-        if isinstance(value, dict):
-            flat.update({f"{key}.{k}": v for k, v in value.items()})
-        else:
-            flat[key] = value
-    names = {p.name for p in ALL_PARAMETERS}
-    assert set(flat) == names, set(flat) - names   # no misspelt keys in the file
-    for p in ALL_PARAMETERS:   # same ROS types as the declarations, or the node would not start
-        assert type(flat[p.name]) is type(p.default), (p.name, flat[p.name])
-    settings = settings_from_parameters(flat)
-    assert settings.first_natural_hz == FIRST_NATURAL_HZ
-    # The shipped rules, except that test_rig's only stator is at disk 2.
-    assert settings.rules == replace(RuleThresholds(), rub_stations=("disk_c",))
-
-
-def test_spectrum_layout_round_trips() -> None:
-    freq = np.array([-20.0, -10.0, 0.0, 10.0, 20.0])
-    amp = np.array([1.0, 2.0, 3.0, 4.0, 5.0])
-    msg = spectrum_message(Spectrum(freq, amp))
-    assert [(d.label, d.size, d.stride) for d in msg.layout.dim] == \
-        [(SPECTRUM_ROWS_LABEL, 2, 10), (SPECTRUM_BINS_LABEL, 5, 5)]
-    back = decode_spectrum(msg)
-    np.testing.assert_array_equal(back.frequency_hz, freq)
-    np.testing.assert_array_equal(back.amplitude_um, amp)
-
-
-def _rig_blocks(seconds: float):
-    one_x = Component(order=1, forward_um=40.0, reverse_um=10.0)
-    motions = {s: PlaneMotion((one_x,)) for s in STATIONS}
-    return SyntheticRig(planes=motions, speed_points=((0.0, 3600.0),), noise_um=0.3).blocks(seconds)
-
-
-@pytest.mark.parametrize("answer, error", [
-    (RuntimeError("boom"), "RuntimeError: boom"),
-    ("oil_whip", "TypeError: returned str, not a Verdict"),
-])
-def test_a_failing_classifier_makes_windows_unknown_and_is_counted(monkeypatch, tmp_path,
-                                                                   answer, error) -> None:
-    name = f"user_rules_{type(answer).__name__.lower()}"   # one module per case: imports are cached
-    module = tmp_path / f"{name}.py"
-    body = f"raise RuntimeError({str(answer)!r})" if isinstance(answer, Exception) \
-        else f"return {answer!r}"
-    module.write_text(f"def classify(features, context):\n    {body}\n")
-    monkeypatch.syspath_prepend(str(tmp_path))
-    health = ClassifierHealth()
-    pipeline = Monitor(DiagnosticsSettings(), classifier_factory(f"{name}:classify", health)).pipeline
-    out = [a for b in _rig_blocks(2.0) if (a := pipeline.process(b)) is not None]
-    assert out and all(a.condition == "unknown" for a in out)
-    assert health.errors == len(out) and error in health.last_error
-    assert health.last_failed_window_s == out[-1].features.time_s
-    assert "failed" in out[-1].status("condition").message
-    assert out[-1].status("vibration level").level != Level.STALE   # the rest is still judged
-
-
-def test_the_shipped_rules_run_guarded_and_judge_normally() -> None:
-    health = ClassifierHealth()
-    pipeline = Monitor(replace(DiagnosticsSettings(), first_natural_hz=31.0),
-                       classifier_factory("", health)).pipeline
-    out = [a for b in _rig_blocks(2.0) if (a := pipeline.process(b)) is not None]
-    assert out[-1].condition == "normal" and health.errors == 0
-    assert isinstance(pipeline.classifier.update(out[-1].features), Verdict)

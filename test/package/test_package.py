@@ -12,7 +12,8 @@ from pathlib import Path
 import pytest
 from catkin_pkg.package import parse_package
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
+from support.paths import REPO_ROOT
+
 PACKAGE = "rotor_monitoring"
 SCRIPTS = ("rig_sim", "diagnostics", "record", "replay", "bifurcation", "evaluate")
 EXEC_DEPENDS = {
@@ -112,6 +113,7 @@ def colcon_workspace(tmp_path_factory: pytest.TempPathFactory) -> dict:
             "build": built}
 
 
+@pytest.mark.slow
 def test_colcon_identifies_ros_ament_python(colcon_workspace: dict) -> None:
     listed = colcon_workspace["list"]
     assert listed.returncode == 0, listed.stderr
@@ -124,6 +126,7 @@ def test_colcon_identifies_ros_ament_python(colcon_workspace: dict) -> None:
     )
 
 
+@pytest.mark.slow
 def test_colcon_build_succeeds_cleanly(colcon_workspace: dict) -> None:
     built = colcon_workspace["build"]
     output = built.stdout + built.stderr
@@ -133,6 +136,7 @@ def test_colcon_build_succeeds_cleanly(colcon_workspace: dict) -> None:
     assert "doesn't explicitly install" not in output, output[-6000:]
 
 
+@pytest.mark.slow
 def test_install_tree_has_scripts_and_share_files(colcon_workspace: dict) -> None:
     install = colcon_workspace["install"]
     for script in SCRIPTS:

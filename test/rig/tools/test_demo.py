@@ -17,12 +17,15 @@ the rules call it oil whirl (the demo prints that disagreement with a ✗).
 from __future__ import annotations
 
 import json
-import os
-import subprocess
 import sys
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parent.parent
+import pytest
+
+from support.processes import run
+
+pytestmark = pytest.mark.ros
+
 DEMO_TIMEOUT_S = 240.0
 
 
@@ -30,13 +33,13 @@ def faults(condition: str) -> set[str]:
     return {c for c in condition.split("+") if c not in ("normal", "unknown", "")}
 
 
+@pytest.mark.slow
 def test_demo_runs_the_story_and_summarises_it(tmp_path: Path) -> None:
     summary_file = tmp_path / "summary.json"
-    env = {**os.environ, "PYTHONPATH": str(REPO), "PYTHONIOENCODING": "utf-8"}
-    env.pop("ROS_DOMAIN_ID", None)  # the demo picks its own private domain
-    proc = subprocess.run([sys.executable, "-m", "rotor_rig_sim.tools.demo", "--summary-json",
-                           str(summary_file)], capture_output=True, text=True, cwd=REPO,
-                          env=env, timeout=DEMO_TIMEOUT_S)
+    proc = run(["-m", "rotor_rig_sim.tools.demo", "--summary-json", str(summary_file)],
+               env={"PYTHONIOENCODING": "utf-8"},
+               unset=("ROS_DOMAIN_ID",),  # the demo picks its own private domain
+               timeout_s=DEMO_TIMEOUT_S)
     out = proc.stdout
     assert proc.returncode == 0, f"{out[-4000:]}\n{proc.stderr[-4000:]}"
     assert "Traceback" not in out + proc.stderr
@@ -103,9 +106,7 @@ def test_demo_exits_1_when_a_node_fails_to_start() -> None:
             "bad = ['-p', 'config_file:=no_such_rig.yaml']\n"
             "processes.rig_command = lambda rtf: command(rtf) + bad\n"
             "sys.exit(main([]))\n")
-    env = {**os.environ, "PYTHONPATH": str(REPO), "PYTHONIOENCODING": "utf-8"}
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          cwd=REPO, env=env, timeout=120)
+    proc = run([sys.executable, "-c", code], env={"PYTHONIOENCODING": "utf-8"}, timeout_s=120)
     assert proc.returncode == 1, proc.stdout + proc.stderr
     assert "demo failed: rig_sim exited with code 2" in proc.stderr
     assert "no_such_rig.yaml" in proc.stderr and "Traceback" not in proc.stderr

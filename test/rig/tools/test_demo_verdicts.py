@@ -1,0 +1,38 @@
+"""The demo's verdict helpers (pure): the forward sub-synchronous line it reports and the
+per-phase summary table it prints."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from rotor_rig_sim.tools.demo.story import PHASES
+from rotor_rig_sim.tools.demo.verdicts import PhaseStats, Snapshot, print_summary, \
+    strongest_subsynchronous
+
+
+def test_demo_finds_a_forward_half_speed_whirl_and_tabulates_phases() -> None:
+    rate, speed_rpm = 10_000.0, 2600.0
+    t = np.arange(10_000) / rate
+    one_x = speed_rpm / 60.0
+    orbit = 800.0 * np.exp(2j * np.pi * 0.48 * one_x * t) + 30.0 * np.exp(2j * np.pi * one_x * t) \
+        + 200.0 * np.exp(-2j * np.pi * 0.48 * one_x * t)   # a weaker reverse line is not whirl
+    hz, ratio, amplitude, one_x_um = strongest_subsynchronous(orbit, rate, speed_rpm)
+    assert ratio == pytest.approx(0.48, abs=0.01) and hz > 0
+    assert amplitude == pytest.approx(800.0, rel=0.05) and one_x_um == pytest.approx(30.0, rel=0.1)
+
+    stats = PhaseStats(PHASES[1], start_s=13.0)
+    stats.snapshots = [Snapshot(13.0 + k, speed_rpm, {s: 100.0 for s in
+                                                      ("bearing_a", "disk_b", "disk_c", "bearing_d")},
+                                hz, ratio, amplitude, one_x_um, 0.85, False, False)
+                       for k in range(8)]
+    lines: list[str] = []
+
+    class Out:
+        def write(self, text: str) -> None:
+            lines.append(text)
+
+    print_summary([stats], out=Out())
+    table = "".join(lines).splitlines()
+    assert len(table) == 3 and "C pk-pk um" in table[0] and PHASES[1].name in table[2]
+    assert "0.48X" in table[2]
