@@ -12,7 +12,7 @@ PYTEST_ARGS ?=
 # The venv's scripts first on PATH, so nodes started by tests and demos are ours.
 RUN := env PATH="$(VENV_BIN):$$PATH"
 
-.PHONY: venv test demo bench paper clean
+.PHONY: venv test test-fast demo bench paper clean
 
 venv: $(STAMP)
 
@@ -31,8 +31,14 @@ $(STAMP): requirements.txt setup.py setup.cfg
 	done
 	touch $@
 
+# Every test (markers ros and slow included): what CI runs. See test/README.md.
 test: venv
 	$(RUN) $(VENV)/bin/python -m pytest -q --timeout=$(PYTEST_TIMEOUT) $(PYTEST_ARGS) test
+
+# The fast unit tests: no ROS graph, nothing over ~5 s; well under a minute.
+test-fast: venv
+	$(RUN) $(VENV)/bin/python -m pytest -q --timeout=$(PYTEST_TIMEOUT) -m "not ros and not slow" \
+		$(PYTEST_ARGS) test
 
 demo: venv
 	$(RUN) $(VENV)/bin/python -m rotor_rig_sim.tools.demo
