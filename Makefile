@@ -6,7 +6,7 @@ PYTHON ?= python3.11
 VENV := .venv
 VENV_BIN := $(CURDIR)/$(VENV)/bin
 STAMP := $(VENV)/.rotor_monitoring-installed
-SCRIPTS := rig_sim diagnostics record replay bifurcation evaluate
+SCRIPTS := rig_sim diagnostics record replay bifurcation evaluate dataset
 PYTEST_TIMEOUT ?= 300
 PYTEST_ARGS ?=
 # The venv's scripts first on PATH, so nodes started by tests and demos are ours.

@@ -48,6 +48,7 @@ setup(
             "replay = rotor_diagnostics.tools.replay:main",
             "bifurcation = rotor_rig_sim.tools.bifurcation:main",
             "evaluate = rotor_rig_sim.tools.evaluate:main",
+            "dataset = rotor_rig_sim.tools.dataset:main",
         ],
     },
 )

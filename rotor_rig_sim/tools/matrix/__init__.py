@@ -57,7 +57,8 @@ through the simulator and a `Monitor`), `report` (pictures); the scores themselv
 from rotor_diagnostics.core.loader import ClassifierSpecError
 from rotor_diagnostics.core.scoring import CLASSES, FAULTS, EvaluationResult, ScenarioRun, \
     Targets, WindowRecord, score
-from rotor_rig_sim.tools.matrix.runner import run_matrix, run_scenario
+from rotor_rig_sim.tools.matrix.runner import LabelledWindow, ScenarioSetup, run_matrix, \
+    run_scenario, scenario_setup, scenario_windows
 from rotor_rig_sim.tools.matrix.schema import DEFAULT_MATRIX, FaultMatrix, MatrixError, \
     MatrixRig, MatrixScenario, ScenarioRunError, TruthSettings, diagnostics_settings, \
     load_matrix, matrix_from_dict
@@ -66,8 +67,9 @@ from rotor_rig_sim.tools.matrix.truth import TruthTracker, WindowTruth, forward_
 
 __all__ = [
     "CLASSES", "DEFAULT_MATRIX", "FAULTS", "ClassifierSpecError", "EvaluationResult",
-    "FaultMatrix", "MatrixError", "MatrixRig", "MatrixScenario", "ScenarioRun",
-    "ScenarioRunError", "Targets", "TruthSettings", "TruthTracker", "WindowRecord",
+    "FaultMatrix", "LabelledWindow", "MatrixError", "MatrixRig", "MatrixScenario", "ScenarioRun",
+    "ScenarioRunError", "ScenarioSetup", "Targets", "TruthSettings", "TruthTracker", "WindowRecord",
     "WindowTruth", "diagnostics_settings", "forward_subsync_line", "linear_threshold_rpm",
-    "load_matrix", "matrix_from_dict", "run_matrix", "run_scenario", "score",
+    "load_matrix", "matrix_from_dict", "run_matrix", "run_scenario", "scenario_setup",
+    "scenario_windows", "score",
 ]

@@ -9,19 +9,23 @@ from __future__ import annotations
 import math
 import os
 import time
-from dataclasses import replace
+from collections.abc import Iterable, Iterator
+from dataclasses import dataclass, replace
 from typing import Any, Callable
+
+import numpy as np
 
 from rotor_diagnostics.jobs.executor import open_executor, run_tasks
 from rotor_diagnostics.core.monitor import Monitor, classifier_factory
-from rotor_diagnostics.core.pipeline import Assessment
+from rotor_diagnostics.core.pipeline import Assessment, DiagnosticsSettings
+from rotor_diagnostics.core.stream import ProbeBlock
 from rotor_diagnostics.core.scoring import EvaluationResult, ScenarioRun, WindowRecord, score
-from rotor_rig_sim.core.config import load_config
+from rotor_rig_sim.core.config import RigConfig, load_config
 from rotor_rig_sim.core.scenario import ScenarioPlayer, scenario_from_dict
 from rotor_rig_sim.core.simulator import LiveParameters, RigSimulator, validate_change
 from rotor_rig_sim.tools.matrix.schema import FaultMatrix, MatrixScenario, ScenarioRunError, \
     diagnostics_settings
-from rotor_rig_sim.tools.matrix.truth import TruthTracker, linear_threshold_rpm
+from rotor_rig_sim.tools.matrix.truth import TruthTracker, WindowTruth, linear_threshold_rpm
 
 def _evidence(assessment: Assessment) -> str:
     """A compact line of the classifier's evidence (its findings' messages)."""
@@ -31,40 +35,71 @@ def _evidence(assessment: Assessment) -> str:
     return " | ".join(parts)[:400]
 
 
-def run_scenario(matrix: FaultMatrix, scenario: MatrixScenario, classifier: Any = None) -> ScenarioRun:
-    """Run one scenario through the simulator and a fresh pipeline; label every window.
+@dataclass(frozen=True)
+class LabelledWindow:
+    """One assessment of a scenario run with the simulator's truth of its window."""
 
-    Args:
-        matrix: for the rig entry and the block size.
-        scenario: the scenario.
-        classifier: a spec or classifier object (see `classifier_factory`); None = the rules.
-    """
-    began = time.perf_counter()
+    assessment: Assessment
+    truth: WindowTruth
+    span: tuple[float, float]      # the analysed window (or the last second without features)
+    revolutions: float             # shaft revolutions since the start of the run
+    parameters: LiveParameters     # the rig's live parameters when the window ended
+    raw: ProbeBlock | None         # the window's probe samples, when asked for
+
+
+@dataclass(frozen=True)
+class ScenarioSetup:
+    """What a scenario runs with: rig configuration, starting parameters, the monitor's
+    settings and the linear stability threshold (the truth's whirl criterion)."""
+
+    config: RigConfig
+    start: LiveParameters
+    settings: DiagnosticsSettings
+    threshold_rpm: float
+
+
+def scenario_setup(matrix: FaultMatrix, scenario: MatrixScenario) -> ScenarioSetup:
+    """The scenario's rig, starting parameters and monitor settings, as the runner uses them."""
     rig = matrix.rigs[scenario.rig]
     config = load_config(rig.config_path)
     settings = diagnostics_settings(rig.diagnostics, scenario.diagnostics)
     threshold = rig.truth.threshold_rpm if rig.truth.threshold_rpm is not None \
         else linear_threshold_rpm(config, rig.config_path)
-    params = LiveParameters.from_config(config)
     start = dict(scenario.start)
     if not math.isnan(scenario.noise_um):
         start["probe_noise_um"] = scenario.noise_um
-    params = validate_change(params, start)
+    params = validate_change(LiveParameters.from_config(config), start)
     if rig.tell_rub_clearance and "rub_clearance_um" not in scenario.diagnostics:
         # The operator configures the gap they set at the start of the run.
         settings = replace(settings, rub_clearance_um=params.rub_clearance * 1e6)
-    sim = RigSimulator(config, params, seed=scenario.seed)
+    return ScenarioSetup(config, params, settings, threshold)
+
+
+def scenario_windows(matrix: FaultMatrix, scenario: MatrixScenario, classifier: Any = None,
+                     setup: ScenarioSetup | None = None, raw: bool = False
+                     ) -> Iterator[LabelledWindow]:
+    """Run one scenario through the simulator and a fresh monitor; every window, labelled.
+
+    Args:
+        matrix: for the rig entry and the block size.
+        scenario: the scenario.
+        classifier: a spec or classifier object (see `classifier_factory`); None = the rules.
+        setup: `scenario_setup(matrix, scenario)`, if the caller has it already.
+        raw: also hand out each window's probe samples (`LabelledWindow.raw`).
+    """
+    rig = matrix.rigs[scenario.rig]
+    setup = setup or scenario_setup(matrix, scenario)
+    sim = RigSimulator(setup.config, setup.start, seed=scenario.seed)
     if scenario.from_rest:
         sim.reset(at_speed=False)
-    monitor = Monitor(settings, classifier_factory(classifier))
-    tracker = TruthTracker(rig.truth, config.bearing.clearance_m, threshold, settings.buffer_s + 1.0)
+    monitor = Monitor(setup.settings, classifier_factory(classifier))
+    tracker = TruthTracker(rig.truth, setup.config.bearing.clearance_m, setup.threshold_rpm,
+                           setup.settings.buffer_s + 1.0)
     player = ScenarioPlayer(scenario_from_dict({
         "name": scenario.name,
         "steps": [{"at_s": t, "set": dict(c)} for t, c in scenario.steps] or
-                 [{"at_s": 0.0, "set": {"speed_rpm": params.speed_rpm}}]}))
-    n = matrix.block_samples
+                 [{"at_s": 0.0, "set": {"speed_rpm": setup.start.speed_rpm}}]}))
     revolutions = 0.0
-    windows: list[WindowRecord] = []
     tell = rig.tell_rub_clearance and "rub_clearance_um" not in scenario.diagnostics
     while sim.time_s < scenario.end_s - 1e-9:
         for step in player.due(sim.time_s):
@@ -74,28 +109,48 @@ def run_scenario(matrix: FaultMatrix, scenario: MatrixScenario, classifier: Any 
                 # node: a new pipeline and classifier, the last buffer_s of blocks replayed.
                 monitor.reconfigure(replace(monitor.settings,
                                             rub_clearance_um=step.changes["rub_clearance"] * 1e6))
-        block, state = sim.advance(n)
+        block, state = sim.advance(matrix.block_samples)
         tracker.add(block.time_s, sim.last_positions_m, state.speed_rpm, state.rub_contact_fraction)
         revolutions += float(block.keyphasor.sum())
         assessment = monitor.process(block)
         if assessment is None:
             continue
         feats = assessment.features
-        if feats is not None:
-            span = (feats.start_time_s, feats.time_s)
-        else:
-            span = (assessment.time_s - 1.0, assessment.time_s)
-        truth = tracker.label(*span)
-        wrong = feats is not None and (assessment.condition != truth.condition)
+        span = (feats.start_time_s, feats.time_s) if feats is not None \
+            else (assessment.time_s - 1.0, assessment.time_s)
+        yield LabelledWindow(assessment, tracker.label(*span), (float(span[0]), float(span[1])),
+                             revolutions, sim.parameters,
+                             window_samples(monitor.recent, *span) if raw else None)
+
+
+def window_samples(blocks: Iterable[ProbeBlock], start_s: float, end_s: float) -> ProbeBlock:
+    """The samples of `blocks` with start_s ≤ time ≤ end_s, as one block."""
+    blocks = list(blocks)
+    time_s = np.concatenate([b.time_s for b in blocks])
+    inside = (time_s >= start_s) & (time_s <= end_s)
+    return ProbeBlock(time_s[inside],
+                      np.concatenate([b.displacement_um for b in blocks], axis=1)[:, inside],
+                      np.concatenate([b.keyphasor for b in blocks])[inside])
+
+
+def run_scenario(matrix: FaultMatrix, scenario: MatrixScenario, classifier: Any = None) -> ScenarioRun:
+    """Run one scenario and keep every window's report and truth (see `scenario_windows`)."""
+    began = time.perf_counter()
+    setup = scenario_setup(matrix, scenario)
+    windows: list[WindowRecord] = []
+    for w in scenario_windows(matrix, scenario, classifier, setup):
+        a, truth = w.assessment, w.truth
+        wrong = a.features is not None and a.condition != truth.condition
         windows.append(WindowRecord(
-            time_s=float(assessment.time_s), revolutions=revolutions, reported=assessment.condition,
-            has_features=feats is not None, truth=truth.condition, transition=truth.transition,
-            speed_rpm=truth.speed_rpm, contact_fraction=truth.contact_fraction,
-            subsync_hz=truth.subsync_hz, subsync_ratio=truth.subsync_ratio,
-            evidence=_evidence(assessment) if wrong else "", window_start_s=float(span[0]),
-            window_end_s=float(span[1])))
+            time_s=float(a.time_s), revolutions=w.revolutions, reported=a.condition,
+            has_features=a.features is not None, truth=truth.condition,
+            transition=truth.transition, speed_rpm=truth.speed_rpm,
+            contact_fraction=truth.contact_fraction, subsync_hz=truth.subsync_hz,
+            subsync_ratio=truth.subsync_ratio, evidence=_evidence(a) if wrong else "",
+            window_start_s=w.span[0], window_end_s=w.span[1]))
     return ScenarioRun(scenario.name, scenario.rig, scenario.healthy, scenario.end_s, scenario.noise_um,
-                       tuple(windows), time.perf_counter() - began, threshold, scenario.description)
+                       tuple(windows), time.perf_counter() - began, setup.threshold_rpm,
+                       scenario.description)
 
 
 def _run_guarded(matrix: FaultMatrix, scenario: MatrixScenario, spec: str | None) -> ScenarioRun:
