@@ -20,13 +20,11 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import signal
 import struct
 import sys
 import time
 from collections.abc import Callable, Sequence
 from datetime import datetime
-from types import FrameType
 from typing import Any
 
 import rclpy
@@ -44,6 +42,7 @@ from rclpy.utilities import remove_ros_args
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 
 from rotor_diagnostics.core.progress import ProgressLine
+from rotor_diagnostics.ros.node_main import StopRequest
 from rotor_diagnostics.bags.errors import BagError
 from rotor_diagnostics.bags import (
     CLOCK_TOPIC,
@@ -233,12 +232,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BagError as exc:
         print(f"record: {exc}", file=sys.stderr)
         return 2
-    stop: list[int] = []
-
-    def on_signal(signum: int, _frame: FrameType | None) -> None:
-        stop.append(signum)
-
-    previous = {s: signal.signal(s, on_signal) for s in (signal.SIGINT, signal.SIGTERM)}
+    stop = StopRequest()
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     progress = ProgressLine("messages")
     try:
@@ -246,6 +240,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             node = Recorder(args.topics or RECORD_TOPICS, writer, StampClock())
             executor = SingleThreadedExecutor()
             executor.add_node(node)
+            print(f"record: recording {' '.join(args.topics or RECORD_TOPICS)} to {output} "
+                  f"({args.storage}); Ctrl-C to stop", file=sys.stderr, flush=True)
             flushed = time.monotonic()
             while not stop:
                 executor.spin_once(timeout_sec=0.1)
@@ -259,11 +255,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             node.destroy_node()
     finally:
         rclpy.try_shutdown()
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
     progress.close()
     print(f"record: wrote {writer.messages_written} messages "
           f"({writer.bytes_written / 1e6:.1f} MB) to {output}", file=sys.stderr)
+    stop.restore()
     return 0
 
 

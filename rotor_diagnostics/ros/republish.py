@@ -6,7 +6,6 @@ imports this module only when asked to publish.
 
 from __future__ import annotations
 
-import signal
 import struct
 import sys
 import time
@@ -25,6 +24,7 @@ from rosgraph_msgs.msg import Clock
 from rotor_diagnostics.bags import CLOCK_TOPIC, PROBES_TOPIC, BagDamaged, BagReader, \
     decode_probe_block, sim_ns, topic_spec
 from rotor_diagnostics.core.stream import ProbeBlock
+from rotor_diagnostics.ros.node_main import StopRequest
 from rotor_diagnostics.ros.record import message_class
 
 #: Seconds the node stays up after the last message, so the last samples leave.
@@ -137,14 +137,10 @@ def _probe_or_none(data: bytes) -> ProbeBlock | None:
 def publish_main(argv: list[str], bag: Path | str, start_s: float | None, end_s: float | None,
                  rate: float, delay_s: float) -> PublishResult:
     """`replay --publish`: ROS up, `republish` until done or SIGINT/SIGTERM, ROS down."""
-
-    stop: list[int] = []
-    previous = {s: signal.signal(s, lambda n, _f: stop.append(n))
-                for s in (signal.SIGINT, signal.SIGTERM)}
+    stop = StopRequest()
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     try:
         return republish(bag, start_s, end_s, rate, delay_s, lambda: bool(stop))
     finally:
         rclpy.try_shutdown()
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
+        stop.restore()
