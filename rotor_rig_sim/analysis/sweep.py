@@ -475,7 +475,7 @@ def point_parameters(config: RigConfig, live: LiveParameters, omega: float) -> n
                             disk2_eccentricity_m=live.disk2_eccentricity,
                             stator_stiffness_n_per_m=live.stator_stiffness,
                             rub_clearance_m=live.rub_clearance, rub_friction=live.rub_friction,
-                            omega_rad_s=omega)
+                            omega_rad_s=omega, bearing_preload_n=live.bearing_preload_n)
 
 
 def run_sweep(config: RigConfig, live: LiveParameters, parameter: str, values: np.ndarray,

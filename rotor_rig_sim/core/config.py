@@ -1,7 +1,9 @@
 """Rig configuration: dataclasses, YAML loading and validation.
 
-A configuration describes one physical rig (model.md): four lumped masses, the shaft, two
-identical short oil-film bearings, the rub stators, the unbalance and the probes. Every
+A configuration describes one physical rig (model.md): four lumped masses, the shaft, the
+supports at stations A and D (each a short oil-film bearing or a rolling-element support),
+constant external loads and the fluid bearing's preload, the rub stators, the unbalance and
+the probes. Every
 error names the field, its value and the allowed range; unknown keys are errors, so a typo
 never silently falls back to a default.
 """
@@ -18,6 +20,11 @@ import numpy as np
 import yaml
 
 DISKS = ("disk_b", "disk_c")
+STATIONS = ("bearing_a", "disk_b", "disk_c", "bearing_d")
+SUPPORTS = ("bearing_a", "bearing_d")
+OIL_FILM = "oil_film"
+ROLLING = "rolling"
+SUPPORT_TYPES = (OIL_FILM, ROLLING)
 
 
 class ConfigError(ValueError):
@@ -30,7 +37,10 @@ class ShortBearingWarning(UserWarning):
 
 @dataclass(frozen=True)
 class BearingConfig:
-    """Both journal bearings (identical): geometry, oil and the journal-to-shell contact."""
+    """The fluid bearing (used at every oil_film support): geometry, oil, journal-to-shell contact.
+
+    Its clearance C is also the model's length scale (integrator error control, statics).
+    """
 
     radius_m: float
     length_m: float
@@ -43,6 +53,40 @@ class BearingConfig:
     def film_coefficient_n_s(self) -> float:
         """μ R L³ / (4 C²): the oil-film force scale σ divided by ω (N·s)."""
         return self.viscosity_pa_s * self.radius_m * self.length_m ** 3 / (4.0 * self.clearance_m ** 2)
+
+
+@dataclass(frozen=True)
+class SupportConfig:
+    """One support (station A or D): the oil-film bearing, or a linear rolling-element support.
+
+    A rolling support pushes the journal back with F = −k Z − c Ż in each axis (model.md,
+    supports); stiffness and damping are (x, y) pairs and unused for an oil-film support.
+    """
+
+    kind: str = OIL_FILM
+    stiffness_n_per_m: tuple[float, float] = (0.0, 0.0)
+    damping_n_s_per_m: tuple[float, float] = (0.0, 0.0)
+
+    @property
+    def is_oil_film(self) -> bool:
+        return self.kind == OIL_FILM
+
+
+@dataclass(frozen=True)
+class PreloadConfig:
+    """The adjustable radial preload at the fluid bearing: its station, direction and magnitude.
+
+    The live parameter `bearing_preload_n` replaces `force_n` while the rig runs.
+    """
+
+    station: str
+    direction_deg: float = -90.0
+    force_n: float = 0.0
+
+    def force_vector_n(self, magnitude_n: float) -> tuple[float, float]:
+        """(Fx, Fy) in N of a preload of `magnitude_n` along the configured direction."""
+        angle = math.radians(self.direction_deg)
+        return magnitude_n * math.cos(angle), magnitude_n * math.sin(angle)
 
 
 @dataclass(frozen=True)
@@ -76,6 +120,27 @@ class RigConfig:
     probes: ProbeConfig = field(default_factory=ProbeConfig)
     gravity_m_per_s2: float = 9.81
     description: str = ""
+    supports: tuple[SupportConfig, SupportConfig] = (SupportConfig(), SupportConfig())
+    # Constant external force per station, (Fx, Fy) in N, station order A, B, C, D.
+    static_load_n: tuple[tuple[float, float], ...] = ((0.0, 0.0),) * 4
+    # None only when no support is an oil-film bearing.
+    preload: PreloadConfig | None = PreloadConfig(station="bearing_a")
+
+    def oil_film_supports(self) -> tuple[int, ...]:
+        """Station indices (0 = A, 3 = D) of the supports that are oil-film bearings."""
+        return tuple(index for index, support in zip((0, 3), self.supports) if support.is_oil_film)
+
+    def external_loads_n(self, preload_n: float | None = None) -> np.ndarray:
+        """Constant external forces (4, 2) in N: the static loads plus the preload.
+
+        `preload_n` is the preload magnitude (None: the configured `preload.force_n`).
+        Gravity is not included (the model applies −m g itself).
+        """
+        loads = np.array(self.static_load_n, dtype=float)
+        if self.preload is not None:
+            magnitude = self.preload.force_n if preload_n is None else preload_n
+            loads[STATIONS.index(self.preload.station)] += self.preload.force_vector_n(magnitude)
+        return loads
 
     def stiffness_matrix(self) -> np.ndarray:
         """The 4×4 shaft stiffness matrix K of model.md (same for x and y)."""
@@ -151,6 +216,13 @@ class _Section:
             result[disk] = _check_number(value, f"{sub.path}.{disk}", low, high, low_open)
         sub.finish()
         return result
+
+    def choice(self, key: str, allowed: tuple[str, ...], default: str | None = None) -> str:
+        self.used.add(key)
+        value = self.data.get(key, default)
+        if value not in allowed:
+            raise ConfigError(f"{self._where(key)} = {value!r} is not one of {', '.join(allowed)}")
+        return value
 
     def text(self, key: str, default: str = "") -> str:
         self.used.add(key)
@@ -253,6 +325,10 @@ def config_from_dict(data: Any, source: str = "config") -> RigConfig:
         )
         prb.finish()
 
+    supports = _supports(top)
+    static_load = _static_loads(top)
+    preload = _preload(top, supports)
+
     config = RigConfig(
         name=top.text("name") or "rig",
         description=top.text("description"),
@@ -265,9 +341,72 @@ def config_from_dict(data: Any, source: str = "config") -> RigConfig:
         unbalance_phase_deg=phase,
         probes=probes,
         gravity_m_per_s2=top.number("gravity_m_per_s2", 0.0, 100.0, default=9.81),
+        supports=supports,
+        static_load_n=static_load,
+        preload=preload,
     )
     top.finish()
     return config
+
+
+def _supports(top: _Section) -> tuple[SupportConfig, SupportConfig]:
+    """The `supports` section; absent means two oil-film bearings (the paper's rotor)."""
+    if not top.has("supports"):
+        return SupportConfig(), SupportConfig()
+    section = top.section("supports")
+    result = []
+    for name in SUPPORTS:
+        sub = section.section(name)
+        kind = sub.choice("type", SUPPORT_TYPES)
+        if kind == ROLLING:
+            support = SupportConfig(
+                kind=kind,
+                stiffness_n_per_m=sub.numbers("stiffness_n_per_m", 2, 0.0, 1e11, low_open=True),
+                damping_n_s_per_m=sub.numbers("damping_n_s_per_m", 2, 0.0, 1e7),
+            )
+        else:
+            support = SupportConfig(kind=kind)
+        sub.finish()
+        result.append(support)
+    section.finish()
+    return result[0], result[1]
+
+
+def _static_loads(top: _Section) -> tuple[tuple[float, float], ...]:
+    """The `static_load_n` section: (Fx, Fy) in N per station; stations left out carry none."""
+    if not top.has("static_load_n"):
+        return ((0.0, 0.0),) * 4
+    section = top.section("static_load_n")
+    loads = []
+    for name in STATIONS:
+        if section.has(name):
+            loads.append(section.numbers(name, 2, -1e6, 1e6))
+        else:
+            loads.append((0.0, 0.0))
+    section.finish()
+    return tuple(loads)
+
+
+def _preload(top: _Section, supports: tuple[SupportConfig, SupportConfig]) -> PreloadConfig | None:
+    """The `preload` section; by default a zero preload, downwards, at the first fluid bearing."""
+    fluid = [name for name, support in zip(SUPPORTS, supports) if support.is_oil_film]
+    if not top.has("preload"):
+        return PreloadConfig(station=fluid[0]) if fluid else None
+    section = top.section("preload")
+    if not fluid:
+        raise ConfigError("preload: no support is an oil_film bearing to preload")
+    preload = PreloadConfig(
+        station=section.choice("station", tuple(fluid), default=fluid[0]),
+        direction_deg=section.number("direction_deg", -360.0, 360.0, default=-90.0),
+        force_n=section.number("force_n", 0.0, PRELOAD_MAX_N, default=0.0),
+    )
+    section.finish()
+    return preload
+
+
+# Upper limit of the fluid bearing's preload (config and live parameter), N: far beyond what
+# pushes a lab kit's journal to its shell, low enough to catch a unit slip (kN for N).
+PRELOAD_MAX_N = 1000.0
 
 
 CONFIG_DIR = Path(__file__).resolve().parents[2] / "config"

@@ -15,7 +15,8 @@ from scipy import linalg, optimize
 
 from rotor_rig_sim.core.config import RigConfig
 from rotor_rig_sim.core.integrator import integrate_samples
-from rotor_rig_sim.core.model import N_STATE, P_MB_B, P_MB_C, build_parameters, rhs, set_speed_profile
+from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, P_CONTACT_K, P_CONTACT_RATIO, P_FILM, P_GRAVITY, P_K, \
+    P_LOAD, P_MASS, P_MB_B, P_MB_C, P_ROLLING, P_SUPPORT_K, build_parameters, rhs, set_speed_profile
 
 RAD_S_TO_RPM = 30.0 / math.pi
 
@@ -43,34 +44,30 @@ def _accelerations(positions: np.ndarray, p: np.ndarray) -> np.ndarray:
 
 
 def static_equilibrium(config: RigConfig, omega: float, p: np.ndarray | None = None) -> np.ndarray:
-    """Positions (X_A..X_D, Y_A..Y_D in m) where the rotor rests under gravity at speed ω.
+    """Positions (X_A..X_D, Y_A..Y_D in m) where the rotor rests at speed ω.
 
-    Unbalance is left out (it is the dynamic load); oil film, shaft, gravity and rub act.
-    Continuation from a low-eccentricity guess keeps Newton on the physical branch.
+    Unbalance is left out (it is the dynamic load); supports, shaft, gravity, the constant
+    external loads (static loads and preload, from `p`) and rub act. Newton starts from the
+    linear structure with each fluid journal at its short-bearing (Ocvirk) position for the
+    load it carries, which keeps it on the physical branch for loads in any direction.
     """
     p = _static_parameters(config, omega, p)
     clearance = config.bearing.clearance_m
     mass = np.array(config.mass_kg)
-    k = config.stiffness_matrix()
-    sag = np.linalg.solve(k[1:3, 1:3], -mass[1:3] * config.gravity_m_per_s2)
-    force_scale = np.abs(k).max() * clearance
+    force_scale = np.abs(config.stiffness_matrix()).max() * clearance
 
     def residual(z: np.ndarray) -> np.ndarray:
         return _accelerations(z * clearance, p) * np.tile(mass, 2) / force_scale
 
-    # Journals start below the centre at a few eccentricities; disks at their beam sag on top.
+    guess = _structural_guess(omega, p) / clearance
     best = None
-    for journal_drop in (0.6, 0.9, 0.3, 0.97):
-        guess = np.zeros(8)
-        guess[[4, 7]] = -journal_drop
-        guess[5:7] = sag / clearance - journal_drop
-        for method in ("hybr", "lm"):
-            solution = optimize.root(residual, guess, method=method, options={"xtol": 1e-12})
-            error = float(np.abs(residual(solution.x)).max())
-            if best is None or error < best[0]:
-                best = (error, solution.x)
-            if error < 1e-9:
-                return solution.x * clearance
+    for method in ("hybr", "lm"):
+        solution = optimize.root(residual, guess, method=method, options={"xtol": 1e-12})
+        error = float(np.abs(residual(solution.x)).max())
+        if best is None or error < best[0]:
+            best = (error, solution.x)
+        if error < 1e-9:
+            return solution.x * clearance
     # Newton lost its way (journal near the shell, where the contact spring takes over):
     # let the damped rotor settle, then polish.
     settled = _settle(p, best[1] * clearance)
@@ -79,6 +76,74 @@ def static_equilibrium(config: RigConfig, omega: float, p: np.ndarray | None = N
     if error > 1e-6:
         raise RuntimeError(f"static equilibrium at {omega:.1f} rad/s not found (residual {error:.1e})")
     return solution.x * clearance
+
+
+def short_bearing_load(eccentricity_ratio: float) -> float:
+    """W/σ that a short bearing carries at rest at eccentricity ratio ε (model.md, Ocvirk)."""
+    e2 = eccentricity_ratio ** 2
+    return eccentricity_ratio * math.sqrt(16.0 * e2 + math.pi ** 2 * (1.0 - e2)) / (1.0 - e2) ** 2
+
+
+def _journal_guess(load_n: np.ndarray, omega: float, p: np.ndarray) -> np.ndarray:
+    """Approximate (X, Y) of a fluid journal carrying `load_n` (the force pressing it, N).
+
+    Ocvirk eccentricity and attitude angle (displaced from the load line in the direction of
+    rotation); a load beyond the film's capacity at the contact ratio presses the journal
+    into the contact spring instead.
+    """
+    load = math.hypot(load_n[0], load_n[1])
+    if load == 0.0:
+        return np.zeros(2)
+    sigma = p[P_FILM] * omega
+    contact = p[P_CONTACT_RATIO]
+    clearance = p[P_CLEARANCE]
+    capacity = sigma * short_bearing_load(contact)
+    if load < capacity:
+        eps = optimize.brentq(lambda e: sigma * short_bearing_load(e) - load, 0.0, contact, xtol=1e-12)
+        reach = eps
+    else:
+        eps = contact
+        reach = contact + (load - capacity) / (p[P_CONTACT_K] * clearance)
+    angle = math.atan2(load_n[1], load_n[0]) + math.atan2(math.pi * math.sqrt(1.0 - eps ** 2), 4.0 * eps)
+    return reach * clearance * np.array([math.cos(angle), math.sin(angle)])
+
+
+def _solve_with_fixed(stiffness: np.ndarray, force: np.ndarray, fixed: list[int],
+                      values: np.ndarray) -> np.ndarray:
+    """Displacements z with stiffness·z = force at the free stations and z[fixed] = values."""
+    free = [i for i in range(stiffness.shape[0]) if i not in fixed]
+    z = np.zeros(stiffness.shape[0])
+    z[fixed] = values
+    z[free] = np.linalg.solve(stiffness[np.ix_(free, free)],
+                              force[free] - stiffness[np.ix_(free, fixed)] @ values)
+    return z
+
+
+def _structural_guess(omega: float, p: np.ndarray) -> np.ndarray:
+    """Positions (8, m) of the linear structure with each fluid journal at its Ocvirk position.
+
+    First the fluid journals are pinned to find the load each carries (gravity and the
+    constant loads through the shaft and the rolling supports), then placed where the film
+    carries that load, and the rest of the structure solved again about them.
+    """
+    stiffness = p[P_K:P_K + 16].reshape(4, 4)
+    loads = np.stack([p[P_LOAD:P_LOAD + 4], p[P_LOAD + 4:P_LOAD + 8] - p[P_MASS:P_MASS + 4] * p[P_GRAVITY]])
+    fluid = [i for i, j in ((0, 0), (3, 1)) if p[P_ROLLING + j] <= 0.5]
+    axes = []
+    for axis in range(2):
+        support = np.zeros(4)
+        for i, j in ((0, 0), (3, 1)):
+            if p[P_ROLLING + j] > 0.5:
+                support[i] = p[P_SUPPORT_K + 2 * j + axis]
+        axes.append(stiffness + np.diag(support))
+    pinned = [_solve_with_fixed(axes[a], loads[a], fluid, np.zeros(len(fluid))) for a in range(2)]
+    carried = {i: np.array([loads[a][i] - axes[a][i] @ pinned[a] for a in range(2)]) for i in fluid}
+    journals = {i: _journal_guess(carried[i], omega, p) for i in fluid}
+    guess = np.empty(8)
+    for a in range(2):
+        values = np.array([journals[i][a] for i in fluid])
+        guess[4 * a:4 * a + 4] = _solve_with_fixed(axes[a], loads[a], fluid, values)
+    return guess
 
 
 def _settle(p: np.ndarray, positions: np.ndarray, duration_s: float = 5.0) -> np.ndarray:
@@ -214,11 +279,12 @@ def main(argv: list[str] | None = None) -> int:
     for omega in np.linspace(max_rad_s / 8, max_rad_s, 8):
         z = static_equilibrium(config, omega)
         eps = [math.hypot(z[j], z[4 + j]) / config.bearing.clearance_m for j in (0, 3)]
+        eps_text = " ".join(f"{e:6.3f}" if s.is_oil_film else f"{'roll':>6}" for e, s in zip(eps, config.supports))
         m = modes(config, omega)
         lightly_damped = np.abs(m.eigenvalues.real) < 0.5 * np.abs(m.eigenvalues)   # ζ < 0.5
         lowest = "  ".join(f"{f:6.1f} ({g:+7.1f})" for f, g in
                            zip(m.frequencies_hz[lightly_damped][:3], m.growth_rates[lightly_damped][:3]))
-        print(f"{omega * RAD_S_TO_RPM:12.0f} {eps[0]:6.3f} {eps[1]:6.3f}  {lowest}")
+        print(f"{omega * RAD_S_TO_RPM:12.0f} {eps_text}  {lowest}")
     threshold = stability_threshold(config, max_rad_s)
     if threshold is None:
         print(f"\nstable up to {max_rad_s * RAD_S_TO_RPM:.0f} r/min")

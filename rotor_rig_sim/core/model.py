@@ -42,16 +42,22 @@ P_T_START = 38        # time the ramp started, s
 P_OMEGA_TARGET = 39   # target speed, rad/s
 P_RAMP = 40           # ramp rate magnitude, rad/s² (inf: step)
 P_DISK_RADIUS = 41    # disk radius at the rub contact, m
-N_PARAMS = 42
+P_ROLLING = 42        # 2 flags, supports A and D: 1.0 rolling-element, 0.0 oil film
+P_SUPPORT_K = 44      # rolling-support stiffness kx_A, ky_A, kx_D, ky_D, N/m
+P_SUPPORT_C = 48      # rolling-support damping cx_A, cy_A, cx_D, cy_D, N s/m
+P_LOAD = 52           # constant external force Fx_A..Fx_D, Fy_A..Fy_D, N (static loads + preload)
+N_PARAMS = 60
 
 
 def build_parameters(config: RigConfig, *, disk1_eccentricity_m: float, disk2_eccentricity_m: float,
                      stator_stiffness_n_per_m: float, rub_clearance_m: float | None,
-                     rub_friction: float, omega_rad_s: float) -> np.ndarray:
+                     rub_friction: float, omega_rad_s: float,
+                     bearing_preload_n: float | None = None) -> np.ndarray:
     """The parameter vector for a configuration and the live values, at constant speed.
 
     `rub_clearance_m` replaces the clearance of every disk that has a stator (None keeps
-    the configured per-disk clearances).
+    the configured per-disk clearances); `bearing_preload_n` the configured preload
+    magnitude at the fluid bearing (None keeps it).
     """
     p = np.zeros(N_PARAMS)
     p[P_MASS:P_MASS + 4] = config.mass_kg
@@ -72,6 +78,13 @@ def build_parameters(config: RigConfig, *, disk1_eccentricity_m: float, disk2_ec
     p[P_PHASE_C] = math.radians(config.unbalance_phase_deg["disk_c"])
     p[P_GRAVITY] = config.gravity_m_per_s2
     p[P_DISK_RADIUS] = config.rub.disk_radius_m
+    for j, support in enumerate(config.supports):
+        p[P_ROLLING + j] = 0.0 if support.is_oil_film else 1.0
+        p[P_SUPPORT_K + 2 * j:P_SUPPORT_K + 2 * j + 2] = support.stiffness_n_per_m
+        p[P_SUPPORT_C + 2 * j:P_SUPPORT_C + 2 * j + 2] = support.damping_n_s_per_m
+    loads = config.external_loads_n(bearing_preload_n)
+    p[P_LOAD:P_LOAD + 4] = loads[:, 0]
+    p[P_LOAD + 4:P_LOAD + 8] = loads[:, 1]
     set_speed_profile(p, omega_rad_s, 0.0, omega_rad_s, math.inf)
     return p
 
@@ -108,7 +121,10 @@ def speed_at(t: float, p: np.ndarray) -> tuple[float, float]:
 @njit(cache=True, error_model="numpy")
 def _station_acceleration(s: np.ndarray, p: np.ndarray, i: int, fx: float, fy: float,
                           ds: np.ndarray) -> None:
-    """Newton's law for station i given its external force (fx, fy): fills ds."""
+    """Newton's law for station i given its state-dependent force (fx, fy): fills ds.
+
+    Shaft, station damping, gravity and the constant external load act here.
+    """
     kx = 0.0
     ky = 0.0
     for j in range(4):
@@ -119,15 +135,22 @@ def _station_acceleration(s: np.ndarray, p: np.ndarray, i: int, fx: float, fy: f
     c = p[P_DAMP + i]
     ds[i] = s[8 + i]
     ds[4 + i] = s[12 + i]
-    ds[8 + i] = (fx - c * s[8 + i] - kx) / mass
-    ds[12 + i] = (fy - mass * p[P_GRAVITY] - c * s[12 + i] - ky) / mass
+    ds[8 + i] = (fx + p[P_LOAD + i] - c * s[8 + i] - kx) / mass
+    ds[12 + i] = (fy + p[P_LOAD + 4 + i] - mass * p[P_GRAVITY] - c * s[12 + i] - ky) / mass
 
 
 @njit(cache=True, error_model="numpy")
 def station_force(i: int, x: float, y: float, vx: float, vy: float, omega: float,
                   p: np.ndarray) -> tuple[float, float]:
-    """The state-dependent nonlinear force on station i: oil film at A/D, rub at B/C (N)."""
+    """The state-dependent force on station i (N): its support at A/D, rub at B/C.
+
+    A support is the oil film, or a rolling-element bearing F = −k Z − c Ż per axis.
+    """
     if i == 0 or i == 3:
+        j = i // 3
+        if p[P_ROLLING + j] > 0.5:
+            return (-p[P_SUPPORT_K + 2 * j] * x - p[P_SUPPORT_C + 2 * j] * vx,
+                    -p[P_SUPPORT_K + 2 * j + 1] * y - p[P_SUPPORT_C + 2 * j + 1] * vy)
         fx, fy, _ = oil_film_force(x, y, vx, vy, omega, p[P_FILM], p[P_CLEARANCE],
                                    p[P_CONTACT_RATIO], p[P_CONTACT_K])
         return fx, fy

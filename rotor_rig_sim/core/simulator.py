@@ -12,7 +12,7 @@ from dataclasses import asdict, dataclass, fields, replace
 
 import numpy as np
 
-from rotor_rig_sim.core.config import RigConfig
+from rotor_rig_sim.core.config import PRELOAD_MAX_N, RigConfig
 from rotor_rig_sim.core.integrator import STAT_FORCED, STAT_REJECTED, STAT_STEPS, integrate_samples, integrate_samples_stiff
 from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, P_CONTACT_RATIO, P_RUB_DELTA_B, THETA, build_parameters, \
     set_speed_profile, speed_at
@@ -60,6 +60,8 @@ LIMITS: dict[str, Limit] = {
     "rub_clearance": Limit(1e-6, 0.1, "m", "rotor-stator clearance at the rubbing disk(s)"),
     "rub_friction": Limit(0.0, 1.0, "-", "Coulomb friction coefficient rotor-stator"),
     "probe_noise_um": Limit(0.0, 100.0, "um", "standard deviation of the probe noise"),
+    "bearing_preload_n": Limit(0.0, PRELOAD_MAX_N, "N",
+                               "radial preload at the fluid bearing along the configured direction"),
 }
 
 
@@ -75,6 +77,7 @@ class LiveParameters:
     rub_clearance: float
     rub_friction: float
     probe_noise_um: float
+    bearing_preload_n: float
 
     @classmethod
     def from_config(cls, config: RigConfig, speed_rpm: float = 0.0,
@@ -89,6 +92,7 @@ class LiveParameters:
             rub_clearance=min(finite) if finite else LIMITS["rub_clearance"].high,
             rub_friction=config.rub.friction,
             probe_noise_um=config.probes.noise_um,
+            bearing_preload_n=config.preload.force_n if config.preload is not None else 0.0,
         )
 
 
@@ -120,7 +124,7 @@ class RigState:
     speed_rpm: float
     journal_eccentricity_a: float      # at the end of the block, ratio to C
     journal_eccentricity_d: float
-    journal_eccentricity_max: float    # largest over the block, either journal
+    journal_eccentricity_max: float    # largest over the block, either fluid-bearing journal
     disk_b_radius_um: float            # largest over the block
     disk_c_radius_um: float
     rub_contact_b: bool                # any sample in contact during the block
@@ -211,6 +215,7 @@ class RigSimulator:
             rub_clearance_m=params.rub_clearance,
             rub_friction=params.rub_friction,
             omega_rad_s=omega,
+            bearing_preload_n=params.bearing_preload_n,
         )
 
     def _retarget(self, omega_now: float) -> None:
@@ -225,6 +230,8 @@ class RigSimulator:
         The rotor state is kept: the change acts from the next integration step on.
         """
         new = validate_change(self.parameters, changes)
+        if self.config.preload is None and new.bearing_preload_n != 0.0:
+            raise ParameterError(f"bearing_preload_n: rig {self.config.name!r} has no fluid bearing to preload")
         omega_now = self.speed_rad_s
         p = self._build(new, omega_now)
         self.parameters = new
@@ -328,12 +335,16 @@ class RigSimulator:
         in_b = r_b > delta_b
         in_c = r_c > delta_c
         contact_ratio = self._p[P_CONTACT_RATIO]
+        # A rolling support has no clearance to reach: its ratio is reported (journal
+        # displacement over the fluid clearance) but never counts as shell contact.
+        fluid = self.config.oil_film_supports()
+        fluid_max = max((float((ecc_a if j == 0 else ecc_d).max()) for j in fluid), default=0.0)
         return RigState(
             time_s=self.time_s,
             speed_rpm=self.speed_rad_s / RPM_TO_RAD_S,
             journal_eccentricity_a=float(ecc_a[-1]),
             journal_eccentricity_d=float(ecc_d[-1]),
-            journal_eccentricity_max=float(max(ecc_a.max(), ecc_d.max())),
+            journal_eccentricity_max=fluid_max,
             disk_b_radius_um=float(r_b.max() * 1e6),
             disk_c_radius_um=float(r_c.max() * 1e6),
             rub_contact_b=bool(in_b.any()),
@@ -341,7 +352,7 @@ class RigSimulator:
             rub_contact_fraction=float((in_b | in_c).mean()),
             rub_force_b_n=float(kc * max(0.0, r_b.max() - delta_b)) if math.isfinite(delta_b) else 0.0,
             rub_force_c_n=float(kc * max(0.0, r_c.max() - delta_c)) if math.isfinite(delta_c) else 0.0,
-            bearing_contact=bool(max(ecc_a.max(), ecc_d.max()) >= contact_ratio),
+            bearing_contact=bool(fluid_max >= contact_ratio),
             integration_steps=int(steps[STAT_STEPS]),
             rejected_steps=int(steps[STAT_REJECTED] + steps[STAT_FORCED]),
         )
