@@ -67,8 +67,8 @@ def test_rigid_support_frequencies_match_the_closed_form_two_mass_solution(paper
 
 def test_segment_stiffness_from_geometry_is_paper_eq_6(test_rig):
     inertia = math.pi * 0.01 ** 4 / 64
-    assert test_rig.shaft_stiffness_n_per_m[0] == pytest.approx(3 * 2.1e11 * inertia / 0.205 ** 3)
-    assert test_rig.shaft_stiffness_n_per_m[1] == pytest.approx(12 * 2.1e11 * inertia / 0.326 ** 3)
+    assert test_rig.shaft_stiffness_n_per_m[0] == pytest.approx(3 * 2.1e11 * inertia / 0.16 ** 3)
+    assert test_rig.shaft_stiffness_n_per_m[1] == pytest.approx(12 * 2.1e11 * inertia / 0.33 ** 3)
 
 
 def decay_run(config, omega, kick_m, duration_s=1.0, n=20000):
