@@ -381,15 +381,15 @@ def test_shipped_scenarios_load(name: str) -> None:
     assert scenario.steps[0].at_s == 0.0 and "speed_rpm" in scenario.steps[0].changes
 
 
-def test_paper_experiment_1_tightens_the_rub_bar_at_26_81_s() -> None:
+def test_paper_experiment_1_tightens_the_rub_bar_at_46_81_s() -> None:
     scenario = load_scenario("paper_experiment_1")
     player = ScenarioPlayer(scenario)
     assert [s.changes for s in player.due(0.0)] == [
-        {"speed_rpm": 2600.0, "speed_ramp_rpm_per_s": 200.0, "rub_clearance": 2.0e-3}]
-    assert player.due(26.80) == []
-    (tighten,) = player.due(26.82)
-    assert list(tighten.changes) == ["rub_clearance"] and tighten.changes["rub_clearance"] < 0.2e-3
-    assert player.due(1e3) == [] and player.finished(41.81) and not player.finished(41.0)
+        {"speed_rpm": 1800.0, "speed_ramp_rpm_per_s": 200.0, "rub_clearance": 2.0e-3}]
+    assert player.due(46.80) == []
+    (tighten,) = player.due(46.82)
+    assert list(tighten.changes) == ["rub_clearance"] and tighten.changes["rub_clearance"] < 0.3e-3
+    assert player.due(1e3) == [] and player.finished(61.81) and not player.finished(61.0)
     player.rewind()
     assert len(player.due(1e3)) == 2
 

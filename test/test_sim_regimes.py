@@ -12,7 +12,7 @@ import pytest
 
 from rotor_rig_sim.core import linear
 from rotor_rig_sim.core.config import load_config
-from rotor_rig_sim.core.simulator import LiveParameters
+from rotor_rig_sim.core.simulator import LiveParameters, RigSimulator
 from rotor_rig_sim.analysis.sweep import run_sweep
 
 RPM = math.pi / 30.0
@@ -84,42 +84,102 @@ def test_rig():
     return load_config("test_rig.yaml")
 
 
+TIGHT_RUB_CLEARANCE_M = 0.266e-3   # the tightened bar of config/scenarios/paper_experiment_*.yaml
+
+
+def orbit_lines(positions, rpm, station=2):
+    """1X, strongest forward sub-synchronous line (Hz, amplitude), 2X and 3X of a station, µm."""
+    z = positions[:, station] + 1j * positions[:, 4 + station]
+    z = z - z.mean()
+    window = np.hanning(z.size)
+    amplitude = np.abs(np.fft.fft(z * window)) / window.sum() * 1e6
+    freq = np.fft.fftfreq(z.size, 1e-4)
+    f1 = rpm / 60.0
+    near = lambda f: amplitude[np.abs(freq - f) < 0.02 * f1].max()    # noqa: E731
+    sub = (freq > 0.1 * f1) & (freq < 0.9 * f1)
+    k = np.argmax(np.where(sub, amplitude, 0.0))
+    return {"1x": near(f1), "sub_hz": freq[k], "sub": amplitude[k], "2x": near(2 * f1), "3x": near(3 * f1)}
+
+
+def settle(sim, seconds, keep_s=4.0):
+    """Positions (m) over the last `keep_s` of `seconds` at constant speed, and the largest ε."""
+    kept, eccentricity = [], 0.0
+    for block in range(int(seconds / 0.02)):
+        _, state = sim.advance(200)
+        eccentricity = max(eccentricity, state.journal_eccentricity_max)
+        if block >= int((seconds - keep_s) / 0.02):
+            kept.append(sim.last_positions_m.copy())
+    return np.vstack(kept), eccentricity
+
+
 @pytest.fixture(scope="module")
-def test_rig_runs(test_rig):
-    speeds = np.array([3000.0, 4000.0]) * RPM
-    open_bar = LiveParameters.from_config(test_rig)
-    tight_bar = replace(open_bar, rub_clearance=0.05e-3)
-    return {name: run_sweep(test_rig, live, "omega_rad_s", speeds, n_transient=150, n_keep=64)
-            for name, live in (("open", open_bar), ("tight", tight_bar))}
+def paper_experiments(test_rig):
+    """The paper's experiments at its own speeds: settled with the bar open, then tightened.
+
+    From rest at each speed's static equilibrium; 1800 r/min is just above the whirl
+    threshold, where the whirl takes ~40 s to settle.
+    """
+    runs = {}
+    for rpm, open_s in ((1800.0, 45.0), (2000.0, 45.0), (4000.0, 10.0)):
+        sim = RigSimulator(test_rig, LiveParameters.from_config(test_rig, speed_rpm=rpm))
+        runs[rpm, "open"] = settle(sim, open_s)
+        sim.set_parameters(rub_clearance=TIGHT_RUB_CLEARANCE_M)
+        runs[rpm, "tight"] = settle(sim, 10.0)
+    return runs
 
 
 def test_test_rig_first_critical_is_near_1900_rpm(test_rig):
-    """The 1X unbalance response of disk 2 peaks where the paper's rig has its first critical."""
-    speeds_rpm = np.arange(1500.0, 2300.0, 50.0)
-    sweep = run_sweep(test_rig, LiveParameters.from_config(test_rig), "omega_rad_s", speeds_rpm * RPM,
-                      n_transient=150, n_keep=32)
+    """The 1X unbalance response of disk 2 peaks where the paper's rig has its first critical.
+
+    Measured as on the kit, with the fluid bearing preloaded (3 N) so that no whirl mixes
+    into the 1X vector.
+    """
+    speeds_rpm = np.arange(1500.0, 2500.0, 50.0)
+    live = replace(LiveParameters.from_config(test_rig), bearing_preload_n=3.0)
+    sweep = run_sweep(test_rig, live, "omega_rad_s", speeds_rpm * RPM, n_transient=150, n_keep=32)
     one_x = [lines(sweep, j)[0] for j in range(speeds_rpm.size)]
     assert speeds_rpm[int(np.argmax(one_x))] == pytest.approx(1900.0, abs=150.0)
 
 
-def test_test_rig_whip_at_4000_rpm_near_31_hz_larger_than_1x(test_rig_runs):
-    one_x, f_sub, a_sub = lines(test_rig_runs["open"], 1)
-    assert f_sub == pytest.approx(31.33, abs=1.5)
-    assert a_sub > one_x
+@pytest.mark.parametrize("rpm", [1800.0, 2000.0])
+def test_test_rig_whirls_at_half_speed_at_the_papers_speeds(paper_experiments, rpm):
+    """Light whirl at 1800 r/min, a medium one at 2000 r/min near 16 Hz, both beside 1X."""
+    found = orbit_lines(paper_experiments[rpm, "open"][0], rpm)
+    assert 0.45 < found["sub_hz"] / (rpm / 60.0) <= 0.5
+    assert found["sub"] > found["1x"]
 
 
-def test_test_rig_whirl_at_3000_rpm_is_half_speed(test_rig_runs):
-    one_x, f_sub, a_sub = lines(test_rig_runs["open"], 0)
-    assert 0.44 < f_sub / 50.0 < 0.5
-    assert a_sub > one_x
+def test_test_rig_whirl_at_2000_rpm_is_a_16_hz_line_stronger_than_at_1800(paper_experiments):
+    light = orbit_lines(paper_experiments[1800.0, "open"][0], 1800.0)
+    medium = orbit_lines(paper_experiments[2000.0, "open"][0], 2000.0)
+    assert medium["sub_hz"] == pytest.approx(16.0, abs=1.0)
+    assert medium["sub"] > light["sub"]
 
 
-def test_tightening_the_rub_bar_removes_whirl_but_not_whip(test_rig_runs):
-    _, _, whirl_open = lines(test_rig_runs["open"], 0)
-    _, _, whirl_tight = lines(test_rig_runs["tight"], 0)
-    one_x_tight, whip_f, whip_tight = lines(test_rig_runs["tight"], 1)
-    _, _, whip_open = lines(test_rig_runs["open"], 1)
-    assert whirl_tight < 0.02 * whirl_open
-    assert whip_tight > one_x_tight                       # whip stays …
-    assert whip_f == pytest.approx(31.33, abs=2.5)
-    assert whip_tight < whip_open                         # … with a smaller amplitude (paper)
+def test_test_rig_whip_at_4000_rpm_near_31_hz_larger_than_1x(paper_experiments):
+    found = orbit_lines(paper_experiments[4000.0, "open"][0], 4000.0)
+    assert found["sub_hz"] == pytest.approx(31.2, abs=0.5)
+    assert found["sub"] > 5 * found["1x"]
+
+
+@pytest.mark.parametrize("rpm", [1800.0, 2000.0])
+def test_tightening_the_rub_bar_removes_the_whirl_with_rub_harmonics(paper_experiments, rpm):
+    whirl_open = orbit_lines(paper_experiments[rpm, "open"][0], rpm)["sub"]
+    tight = orbit_lines(paper_experiments[rpm, "tight"][0], rpm)
+    assert tight["sub"] < 0.02 * whirl_open
+    assert tight["2x"] + tight["3x"] > 0.05 * tight["1x"]
+
+
+def test_tightening_the_rub_bar_lowers_the_whip_but_keeps_it(paper_experiments):
+    whip_open = orbit_lines(paper_experiments[4000.0, "open"][0], 4000.0)
+    tight = orbit_lines(paper_experiments[4000.0, "tight"][0], 4000.0)
+    assert tight["sub"] > tight["1x"]                          # whip stays …
+    assert tight["sub_hz"] == pytest.approx(31.33, abs=2.0)
+    assert tight["sub"] < whip_open["sub"]                     # … with a smaller amplitude (paper)
+
+
+def test_test_rig_probes_stay_in_range_and_the_journal_in_its_clearance(test_rig, paper_experiments):
+    """A proximity probe reads 2 mm pk-pk; the journal never reaches the shell-contact limit."""
+    for positions, eccentricity in paper_experiments.values():
+        assert np.ptp(positions, axis=0).max() < 2e-3
+        assert eccentricity < test_rig.bearing.contact_eccentricity_ratio
