@@ -5,14 +5,16 @@
 # Measured with `python -m rotor_rig_sim.core.linear config/test_rig.yaml` and constant-speed
 # runs of RigSimulator (issue 8), at the paper's own speeds:
 #   - first natural frequency: oil whip locks at 31 Hz; shaft on pinned supports 33.5 Hz;
-#     the 1X peak of a run-up (first critical) near 2050 r/min;
+#     first critical (1X peak at disk 2) near 2000 r/min with the whirl held off by a 3 N
+#     preload, ~2050 r/min in a run-up with the whirl present;
 #   - linear whirl threshold ~1700 r/min at ~0.48X;
 #   - 1800 r/min: light oil whirl, 15 Hz (0.5X), ~18 um at disk 2 beside 1X ~11 um;
-#   - 2000 r/min: medium whirl, 16.5 Hz beside 1X at 33.3 Hz, ~40 um;
+#   - 2000 r/min: medium whirl, 16.5 Hz beside 1X at 33.3 Hz, 25-40 um (slowly beating);
 #   - 4000 r/min: oil whip at 31 Hz (0.47X), ~0.5 mm at disk 2, far larger than 1X (~20 um);
 #   - the rub bar tightened (rub_clearance 0.266 mm, see rub:) removes the whirl at 1800 and
 #     2000 r/min with 2X/3X harmonics; at 4000 r/min the whip stays, smaller;
-#   - every probe within 2 mm pk-pk, the journal inside its clearance (eccentricity <= 0.85).
+#   - every probe within 1.2 mm pk-pk in the shipped scenarios, the journal inside its
+#     clearance (eccentricity <= 0.94; the shell contact starts at 0.95).
 # Why a lightly loaded bearing: a short bearing carrying the rotor's weight sits at a high
 # eccentricity and stays stable far above the first critical (model.md); Bently-type kits
 # unload the fluid bearing so that whirl starts below the first critical.
@@ -54,7 +56,8 @@ static_load_n:
 preload:
   # The kit's radial preload frame at the fluid bearing, pushing the journal down; slack by
   # default. A few newtons (live `bearing_preload_n`) raise the eccentricity and suppress
-  # whirl (the classic kit demonstration): the threshold passes 2000 r/min near 1 N.
+  # whirl (the classic kit demonstration): 0.5 N lifts the threshold to ~2100 r/min, 2 N to
+  # ~2800 r/min.
   station: bearing_a
   direction_deg: -90.0
   force_n: 0.0
