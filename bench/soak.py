@@ -1,0 +1,305 @@
+"""Soak: both nodes and `record` as processes for a long run; memory, CPU, STALE and recovery.
+
+Run: .venv/bin/python bench/soak.py [--minutes 10] [--json FILE]
+
+Starts `rig_sim` (real time), `diagnostics` and `record` on a private DDS domain, changes a
+rig parameter every `--change-every-s` (speed and disk-2 unbalance, through the standard
+SetParameters service), kills the rig with SIGKILL once in the middle and starts it again,
+then stops everything with SIGINT and reads the bag back. It prints, per process: the
+resident-memory slope after warm-up (least squares over the samples after the first
+quarter; target < 1 MB per hour), CPU seconds and the mean CPU share; for the monitor: the
+seconds from the rig's death to a STALE `condition` status and from its restart to the
+first non-STALE one; for the bag: that it reads to its end (messages, probe blocks, damage).
+Exit 0 when every target holds, 1 otherwise.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import random
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+os.environ.setdefault("ROS_DOMAIN_ID", str(random.SystemRandom().randint(102, 200)))
+os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+os.environ.pop("ROS_LOCALHOST_ONLY", None)
+
+import rclpy  # noqa: E402
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue  # noqa: E402
+from rcl_interfaces.srv import SetParameters  # noqa: E402
+from rclpy.context import Context  # noqa: E402
+from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+
+from rotor_diagnostics.bags import BagDamaged, BagReader, PROBES_TOPIC  # noqa: E402
+
+BIN = Path(sys.executable).parent
+MEMORY_TARGET_MB_PER_H = 1.0
+SAMPLE_EVERY_S = 2.0
+STALE = int.from_bytes(DiagnosticStatus.STALE, "little")
+#: Live changes cycled through, one per period: (parameter, value).
+CHANGES = (("speed_rpm", 1500.0), ("disk2_eccentricity", 12e-6), ("speed_rpm", 1200.0),
+           ("disk2_eccentricity", 8e-6))
+
+
+@dataclass
+class ProcessFigures:
+    name: str
+    memory_start_mb: float = 0.0
+    memory_end_mb: float = 0.0
+    memory_slope_mb_per_h: float = float("nan")
+    cpu_s: float = 0.0
+    cpu_share: float = 0.0
+    exit_code: int | None = None
+
+
+@dataclass
+class SoakReport:
+    minutes: float
+    processes: dict[str, ProcessFigures] = field(default_factory=dict)
+    changes_accepted: int = 0
+    changes_sent: int = 0
+    stale_after_kill_s: float = float("nan")
+    recovered_after_restart_s: float = float("nan")
+    bag_messages: int = 0
+    bag_probe_blocks: int = 0
+    bag_damage: str = ""
+
+    def passed(self) -> bool:
+        memory_ok = all(p.memory_slope_mb_per_h < MEMORY_TARGET_MB_PER_H
+                        for p in self.processes.values())
+        return (memory_ok and self.bag_damage == "" and self.bag_probe_blocks > 0
+                and self.stale_after_kill_s == self.stale_after_kill_s   # not NaN
+                and self.recovered_after_restart_s == self.recovered_after_restart_s
+                and all(p.exit_code == 0 for p in self.processes.values()))
+
+
+def _rss_mb(pid: int) -> float:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1]) / 1024.0
+    return float("nan")
+
+
+def _cpu_s(pid: int) -> float:
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def _slope_per_h(samples: list[tuple[float, float]]) -> float:
+    """Least-squares slope (per hour) of (t, value) samples after the first quarter."""
+    if len(samples) < 4:
+        return float("nan")
+    start = samples[0][0] + 0.25 * (samples[-1][0] - samples[0][0])
+    kept = [(t, v) for t, v in samples if t >= start]
+    n = len(kept)
+    mt = sum(t for t, _ in kept) / n
+    mv = sum(v for _, v in kept) / n
+    den = sum((t - mt) ** 2 for t, _ in kept)
+    return 3600.0 * sum((t - mt) * (v - mv) for t, v in kept) / den if den else float("nan")
+
+
+class Soak:
+    def __init__(self, minutes: float, change_every_s: float, work: Path) -> None:
+        self.duration_s = 60.0 * minutes
+        self.change_every_s = change_every_s
+        self.work = work
+        self.env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+        self.procs: dict[str, subprocess.Popen] = {}
+        self.memory: dict[str, list[tuple[float, float]]] = {}
+        self.cpu_before: dict[str, float] = {}
+        self.report = SoakReport(minutes)
+        self.context = Context()
+        rclpy.init(context=self.context)
+        self.node = rclpy.create_node("soak", context=self.context)
+        self.executor = SingleThreadedExecutor(context=self.context)
+        self.executor.add_node(self.node)
+        self.condition_levels: list[tuple[float, int]] = []
+        self.node.create_subscription(DiagnosticArray, "/diagnostics", self._on_diagnostics, 10)
+        self.set_client = self.node.create_client(SetParameters, "/rig_sim/set_parameters")
+
+    def _on_diagnostics(self, msg: DiagnosticArray) -> None:
+        for status in msg.status:
+            if status.name.endswith(": condition"):
+                self.condition_levels.append((time.monotonic(), int.from_bytes(status.level,
+                                                                               "little")))
+
+    def start(self, name: str, args: list[str]) -> None:
+        log = open(self.work / f"{name}.log", "a")  # noqa: SIM115 (closed at exit)
+        self.procs[name] = subprocess.Popen([str(BIN / args[0]), *args[1:]], stdout=log,
+                                            stderr=subprocess.STDOUT, env=self.env,
+                                            start_new_session=True, cwd=REPO)
+        self.memory.setdefault(name, [])
+        self.cpu_before.setdefault(name, 0.0)
+
+    def sample(self, now: float) -> None:
+        for name, proc in self.procs.items():
+            if proc.poll() is None:
+                try:
+                    self.memory[name].append((now, _rss_mb(proc.pid)))
+                except (FileNotFoundError, ProcessLookupError):
+                    pass
+
+    def spin(self, seconds: float) -> None:
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.1)
+
+    def change(self, index: int) -> None:
+        name, value = CHANGES[index % len(CHANGES)]
+        self.report.changes_sent += 1
+        if not self.set_client.wait_for_service(timeout_sec=5.0):
+            return
+        request = SetParameters.Request(parameters=[Parameter(name=name, value=ParameterValue(
+            type=ParameterType.PARAMETER_DOUBLE, double_value=value))])
+        future = self.set_client.call_async(request)
+        end = time.monotonic() + 10.0
+        while not future.done() and time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.1)
+        if future.done() and future.result().results[0].successful:
+            self.report.changes_accepted += 1
+
+    def wait_level(self, since: float, stale: bool, timeout_s: float) -> float:
+        end = time.monotonic() + timeout_s
+        while time.monotonic() < end:
+            self.executor.spin_once(timeout_sec=0.1)
+            for t, level in self.condition_levels:
+                if t >= since and (level == STALE) == stale:
+                    return t - since
+        return float("nan")
+
+    def run(self) -> SoakReport:
+        rig = ["rig_sim", "--ros-args", "-p", "speed_rpm:=1500.0"]
+        self.start("rig_sim", rig)
+        self.start("diagnostics", ["diagnostics", "--ros-args", "--params-file",
+                                   str(REPO / "config" / "diagnostics.yaml")])
+        self.start("record", ["record", "-o", str(self.work / "bag")])
+        began = time.monotonic()
+        next_sample = next_change = began + 10.0   # start-up (numba compile) first
+        killed = False
+        changes = 0
+        while time.monotonic() - began < self.duration_s:
+            now = time.monotonic()
+            if now >= next_sample:
+                self.sample(now)
+                next_sample = now + SAMPLE_EVERY_S
+            if now >= next_change:
+                self.change(changes)
+                changes += 1
+                next_change = now + self.change_every_s
+            if not killed and now - began >= 0.5 * self.duration_s:
+                killed = True
+                self._kill_and_restart(rig)
+            self.spin(0.2)
+        return self._finish(time.monotonic() - began)
+
+    def _kill_and_restart(self, rig: list[str]) -> None:
+        proc = self.procs["rig_sim"]
+        self.report.processes["rig_sim (killed)"] = self._figures("rig_sim", proc,
+                                                                   "rig_sim (killed)")
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+        killed_at = time.monotonic()
+        self.report.stale_after_kill_s = self.wait_level(killed_at, stale=True, timeout_s=30.0)
+        self.memory["rig_sim"] = []
+        restarted_at = time.monotonic()
+        self.start("rig_sim", rig)
+        self.report.recovered_after_restart_s = self.wait_level(restarted_at, stale=False,
+                                                                timeout_s=120.0)
+
+    def _figures(self, name: str, proc: subprocess.Popen, label: str = "") -> ProcessFigures:
+        samples = self.memory[name]
+        figures = ProcessFigures(label or name)
+        if samples:
+            figures.memory_start_mb, figures.memory_end_mb = samples[0][1], samples[-1][1]
+            figures.memory_slope_mb_per_h = _slope_per_h(samples)
+            span = samples[-1][0] - samples[0][0]
+            try:
+                figures.cpu_s = _cpu_s(proc.pid)
+            except (FileNotFoundError, ProcessLookupError):
+                pass
+            figures.cpu_share = figures.cpu_s / span if span > 0 else float("nan")
+        return figures
+
+    def _finish(self, elapsed_s: float) -> SoakReport:
+        self.sample(time.monotonic())
+        for name, proc in self.procs.items():
+            self.report.processes[name] = self._figures(name, proc)
+        for name in ("rig_sim", "diagnostics", "record"):
+            proc = self.procs[name]
+            os.killpg(proc.pid, signal.SIGINT)
+            try:
+                self.report.processes[name].exit_code = proc.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                self.report.processes[name].exit_code = proc.wait()
+        killed = self.report.processes.get("rig_sim (killed)")
+        if killed is not None:
+            killed.exit_code = 0    # killed on purpose: its exit is not judged
+        self._read_bag()
+        self.node.destroy_node()
+        rclpy.shutdown(context=self.context)
+        return self.report
+
+    def _read_bag(self) -> None:
+        try:
+            with BagReader(self.work / "bag") as reader:
+                probes = reader.resolve(PROBES_TOPIC)
+                for message in reader.messages():
+                    self.report.bag_messages += 1
+                    self.report.bag_probe_blocks += message.topic == probes
+        except BagDamaged as error:
+            self.report.bag_damage = str(error)
+
+
+def print_report(report: SoakReport) -> None:
+    print(f"Soak: {report.minutes:g} min; parameter changes accepted "
+          f"{report.changes_accepted}/{report.changes_sent}\n")
+    print(f"  {'process':18s} {'RSS start':>10s} {'RSS end':>9s} {'slope MB/h':>11s} "
+          f"{'CPU s':>7s} {'CPU share':>9s} {'exit':>5s}")
+    for p in report.processes.values():
+        print(f"  {p.name:18s} "
+              f"{p.memory_start_mb:9.1f}M {p.memory_end_mb:8.1f}M {p.memory_slope_mb_per_h:11.2f} "
+              f"{p.cpu_s:7.1f} {100 * p.cpu_share:8.0f}% {p.exit_code!s:>5s}")
+    print(f"\n  monitor STALE {report.stale_after_kill_s:.2f} s after the rig was killed; "
+          f"recovered {report.recovered_after_restart_s:.2f} s after its restart")
+    print(f"  bag: {report.bag_messages} messages, {report.bag_probe_blocks} probe blocks, "
+          f"{'read to its end' if not report.bag_damage else 'DAMAGED: ' + report.bag_damage}")
+    print(f"\n  memory target < {MEMORY_TARGET_MB_PER_H:g} MB/h per process: "
+          f"{'met' if report.passed() else 'NOT met (or a check failed)'}")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--minutes", type=float, default=10.0)
+    parser.add_argument("--change-every-s", type=float, default=60.0)
+    parser.add_argument("--json", type=Path, help="also write the figures as JSON")
+    parser.add_argument("--work", type=Path, help="logs and bag (default a temporary folder)")
+    args = parser.parse_args(argv)
+    work = args.work or Path(tempfile.mkdtemp(prefix="rotor_soak_"))
+    work.mkdir(parents=True, exist_ok=True)
+    soak = Soak(args.minutes, args.change_every_s, work)
+    try:
+        report = soak.run()
+    finally:
+        for proc in soak.procs.values():
+            if proc.poll() is None:
+                os.killpg(proc.pid, signal.SIGKILL)
+    print_report(report)
+    print(f"  logs and bag in {work}")
+    if args.json:
+        args.json.write_text(json.dumps(asdict(report), indent=1))
+    return 0 if report.passed() else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
