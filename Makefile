@@ -6,15 +6,22 @@ PYTHON ?= python3.11
 VENV := .venv
 VENV_BIN := $(CURDIR)/$(VENV)/bin
 STAMP := $(VENV)/.rotor_monitoring-installed
-SCRIPTS := rig_sim diagnostics record replay bifurcation evaluate
+SCRIPTS := rig_sim diagnostics record replay bifurcation evaluate dashboard
 PYTEST_TIMEOUT ?= 300
 PYTEST_ARGS ?=
 # The venv's scripts first on PATH, so nodes started by tests and demos are ours.
 RUN := env PATH="$(VENV_BIN):$$PATH"
 
-.PHONY: venv test demo bench paper clean
+.PHONY: venv browser test demo bench paper clean
 
-venv: $(STAMP)
+venv: $(STAMP) browser
+
+# The dashboard's browser tests drive Debian's headless chromium through chromium-driver;
+# installed here where missing (needs root or sudo).
+browser:
+	@command -v chromium >/dev/null && command -v chromedriver >/dev/null || { \
+		SUDO=$$(test "$$(id -u)" = 0 || echo sudo); \
+		$$SUDO apt-get update && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y chromium chromium-driver; }
 
 # Editable install: PEP 660 (--use-pep517) with the pinned setuptools/wheel from the venv.
 # The legacy `setup.py develop` path would honour setup.cfg's [develop] script_dir and put

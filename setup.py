@@ -29,6 +29,7 @@ setup(
         (f"share/{PACKAGE_NAME}/config/scenarios", share_files("config/scenarios")),
         (f"share/{PACKAGE_NAME}/launch", share_files("launch")),
     ],
+    package_data={"rotor_diagnostics.dashboard": ["templates/*.html"]},
     install_requires=["setuptools"],
     zip_safe=True,
     maintainer="rotor_monitoring developers",
@@ -46,6 +47,7 @@ setup(
             "replay = rotor_diagnostics.tools.replay:main",
             "bifurcation = rotor_rig_sim.tools.bifurcation:main",
             "evaluate = rotor_rig_sim.tools.evaluate:main",
+            "dashboard = rotor_diagnostics.ros.dashboard:main",
         ],
     },
 )

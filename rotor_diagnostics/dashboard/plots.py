@@ -1,0 +1,226 @@
+"""The dashboard's Bokeh figures and their data sources: one `Plots` per browser session.
+
+`Plots` builds every figure once and then only copies arrays into its `ColumnDataSource`s:
+`show_snapshot` replaces the small instantaneous sources (orbits, spectrum, statuses),
+`stream` appends the new rows of the growing views (`ColumnDataSource.stream`, with a
+rollover), `show_histories` replaces them wholesale (a replay scrubbed to a time). Each
+source has a `name` (`spectrum`, `orbit_disk_c`, `cascade`, …) so a test or a user's script
+finds it with `Bokeh.documents[0].get_model_by_name(name)`.
+
+Each view is its own document root (`ROOTS`), placed by the page template, so every view
+is a plain element of the page (`id="view-<root>"`).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Mapping
+
+import numpy as np
+from bokeh.layouts import column, row
+from bokeh.models import (ColumnDataSource, DataTable, FactorRange, HoverTool, Range1d,
+                          TableColumn)
+from bokeh.palettes import Category10, Viridis256
+from bokeh.plotting import figure
+from bokeh.transform import factor_cmap, log_cmap
+
+from rotor_diagnostics.core.stream import STATIONS
+from rotor_diagnostics.dashboard.history import History
+from rotor_diagnostics.dashboard.views import (CONDITION_LANES, Snapshot, ViewSettings,
+                                               iso_zone_curves)
+
+#: The views, each a document root of that name, in page order.
+ROOTS: tuple[str, ...] = ("orbits", "spectrum", "cascade", "bode", "centreline", "timeline", "levels")
+STATION_COLORS = dict(zip(STATIONS, Category10[4]))
+_TOOLS = "pan,wheel_zoom,box_zoom,reset,save"
+
+
+def _fig(title: str, x: str, y: str, width: int | None = 460, height: int | None = 300,
+         **kw) -> figure:
+    if width is not None and height is not None:
+        kw.update(width=width, height=height)
+    p = figure(title=title, tools=_TOOLS, **kw)
+    p.xaxis.axis_label, p.yaxis.axis_label = x, y
+    p.toolbar.logo = None
+    return p
+
+
+class Plots:
+    """Figures and sources of one session (see the module docstring)."""
+
+    def __init__(self, settings: ViewSettings) -> None:
+        self.settings = settings
+        self.sources: dict[str, ColumnDataSource] = {}
+        self.cursors: dict[str, tuple[int, int]] = {}
+        self.roots = {"orbits": self._orbits(), "spectrum": self._spectrum(),
+                      "cascade": self._cascade(), "bode": self._bode(),
+                      "centreline": self._centreline(), "timeline": self._timeline(),
+                      "levels": self._levels()}
+        for name, root in self.roots.items():
+            root.name = name
+
+    def _source(self, name: str, **columns) -> ColumnDataSource:
+        src = ColumnDataSource(data={k: list(v) for k, v in columns.items()}, name=name)
+        self.sources[name] = src
+        return src
+
+    # --- figures -----------------------------------------------------------------------
+    def _orbits(self):
+        figs = []
+        for st in STATIONS:
+            p = _fig(f"orbit {st}: direct, 1X (blue)", "x (µm)", "y (µm)",
+                     width=None, height=None, frame_width=230, frame_height=230, match_aspect=True)
+            p.line("x_um", "y_um", source=self._source(f"orbit_{st}", x_um=[], y_um=[]),
+                   color="#888888")
+            p.line("x_um", "y_um", source=self._source(f"orbit1x_{st}", x_um=[], y_um=[]),
+                   color="#1f77b4", line_width=2)
+            p.scatter("x_um", "y_um", source=self._source(f"dots_{st}", x_um=[], y_um=[]),
+                      size=7, color="black", legend_label="keyphasor")
+            p.scatter("x_um", "y_um", source=self._source(f"dot1x_{st}", x_um=[], y_um=[]),
+                      size=9, color="#1f77b4", marker="square")
+            p.legend.location = "top_left"
+            p.legend.label_text_font_size = "8pt"
+            figs.append(p)
+        return row(*figs)
+
+    def _spectrum(self):
+        m = self.settings.spectrum_max_hz
+        p = _fig(f"full spectrum of {self.settings.monitored_station} (+ forward, − reverse)",
+                 "frequency (Hz)", "amplitude (µm 0-pk, circle radius)", x_range=Range1d(-m, m))
+        src = self._source("spectrum", frequency_hz=[], amplitude_um=[])
+        p.segment(x0="frequency_hz", y0=0.0, x1="frequency_hz", y1="amplitude_um", source=src,
+                  color="#d62728")
+        p.add_tools(HoverTool(tooltips=[("f", "@frequency_hz{0.0} Hz"),
+                                        ("amplitude", "@amplitude_um{0.00} µm")]))
+        return p
+
+    def _cascade(self):
+        m = self.settings.spectrum_max_hz
+        p = _fig("cascade: full spectra against speed (colour: amplitude, µm)",
+                 "frequency (Hz)", "speed (r/min)", x_range=Range1d(-m, m))
+        src = self._source("cascade", time_s=[], speed_rpm=[], frequency_hz=[], amplitude_um=[])
+        orders = self._source("cascade_orders", xs=[], ys=[], order=[])
+        p.multi_line("xs", "ys", source=orders, color="#aaaaaa", line_dash="dashed")
+        p.scatter("frequency_hz", "speed_rpm", source=src, size=6,
+                  color=log_cmap("amplitude_um", Viridis256, 0.1, 300.0))
+        p.add_tools(HoverTool(tooltips=[("f", "@frequency_hz{0.0} Hz"), ("speed", "@speed_rpm{0}"),
+                                        ("amplitude", "@amplitude_um{0.00} µm")]))
+        return p
+
+    def _bode(self):
+        src = self._source("bode", time_s=[], speed_rpm=[], amplitude_um=[], lag_deg=[],
+                           polar_x=[], polar_y=[], station=[])
+        st = self.settings.monitored_station
+        amp = _fig(f"Bode: 1X of {st}_x", "speed (r/min)", "1X amplitude (µm pk-pk)",
+                   width=420, height=200)
+        amp.scatter("speed_rpm", "amplitude_um", source=src, size=4, color="#1f77b4")
+        lag = _fig("", "speed (r/min)", "1X phase lag (°)", width=420, height=170,
+                   x_range=amp.x_range, y_range=Range1d(0, 360))
+        lag.scatter("speed_rpm", "lag_deg", source=src, size=4, color="#ff7f0e")
+        polar = _fig(f"polar: 1X of {st}_x (angle = −lag)", "µm pk-pk", "µm pk-pk",
+                     width=None, height=None, frame_width=290, frame_height=290, match_aspect=True)
+        polar.line("polar_x", "polar_y", source=src, color="#1f77b4")
+        polar.scatter("polar_x", "polar_y", source=src, size=4, color="#1f77b4")
+        polar.add_tools(HoverTool(tooltips=[("speed", "@speed_rpm{0} r/min"),
+                                            ("1X", "@amplitude_um{0.0} µm ∠ @lag_deg{0}°")]))
+        return row(column(amp, lag), polar)
+
+    def _centreline(self):
+        c = self.settings.bearing_clearance_um
+        p = _fig("shaft centreline at the bearings (clearance circle)", "x (µm)", "y (µm)",
+                 width=None, height=None, frame_width=300, frame_height=300, match_aspect=True,
+                 x_range=Range1d(-1.1 * c, 1.1 * c), y_range=Range1d(-1.1 * c, 1.1 * c))
+        theta = np.linspace(0, 2 * np.pi, 121)
+        p.line(c * np.cos(theta), c * np.sin(theta), color="black")
+        src = self._source("centreline", time_s=[], speed_rpm=[], station=[], x_um=[], y_um=[])
+        stations = list(self.settings.bearing_stations)
+        p.scatter("x_um", "y_um", source=src, size=5, legend_field="station",
+                  color=factor_cmap("station", [STATION_COLORS[s] for s in stations], stations))
+        p.add_tools(HoverTool(tooltips=[("speed", "@speed_rpm{0} r/min"),
+                                        ("position", "(@x_um{0.0}, @y_um{0.0}) µm")]))
+        return p
+
+    def _timeline(self):
+        src = self._source("timeline", time_s=[], lane=[], condition=[], message=[], level=[])
+        p = _fig("condition timeline (hover: evidence)", "sim time (s)", "",
+                 width=620, height=230, y_range=FactorRange(*CONDITION_LANES))
+        p.scatter("time_s", "lane", source=src, size=9, marker="square",
+                  color=factor_cmap("level", ["#2ca02c", "#ff7f0e", "#d62728", "#7f7f7f"],
+                                    ["OK", "WARN", "ERROR", "STALE"]))
+        p.add_tools(HoverTool(tooltips=[("t", "@time_s{0.0} s"), ("", "@message")]))
+        table_src = self._source("statuses", check=[], level=[], message=[], evidence=[])
+        table = DataTable(source=table_src, width=620, height=190, index_position=None,
+                          reorderable=False,
+                          columns=[TableColumn(field="check", title="check", width=90),
+                                   TableColumn(field="level", title="level", width=50),
+                                   TableColumn(field="message", title="message", width=300),
+                                   TableColumn(field="evidence", title="evidence", width=400)])
+        return column(p, table)
+
+    def _levels(self):
+        p = _fig("vibration level against the ISO 7919-3 zones", "speed (r/min)",
+                 "shaft vibration (µm pk-pk)", width=460, height=330)
+        zones = self._source("iso_zones", **iso_zone_curves(6000.0))
+        for key, color, label in (("ab_um", "#2ca02c", "A/B"), ("bc_um", "#ff7f0e", "B/C"),
+                                  ("cd_um", "#d62728", "C/D")):
+            p.line("speed_rpm", key, source=zones, color=color, legend_label=label, line_width=2)
+        src = self._source("levels", time_s=[], speed_rpm=[], station=[], pk_pk_um=[], zone=[])
+        p.scatter("speed_rpm", "pk_pk_um", source=src, size=5, color=factor_cmap(
+            "station", [STATION_COLORS[s] for s in STATIONS], list(STATIONS)))
+        p.add_tools(HoverTool(tooltips=[("", "@station: @pk_pk_um{0.0} µm pk-pk, zone @zone")]))
+        return p
+
+    # --- updates -----------------------------------------------------------------------
+    def show_snapshot(self, snap: Snapshot) -> None:
+        """Replace the instantaneous sources with a Snapshot."""
+        for st in STATIONS:
+            o = snap.orbits.get(st)
+            empty = {"x_um": [], "y_um": []}
+            self.sources[f"orbit_{st}"].data = {"x_um": o.x_um, "y_um": o.y_um} if o else empty
+            self.sources[f"orbit1x_{st}"].data = {"x_um": o.x1_um, "y_um": o.y1_um} if o else empty
+            self.sources[f"dots_{st}"].data = {"x_um": o.dot_x_um, "y_um": o.dot_y_um} if o else empty
+            self.sources[f"dot1x_{st}"].data = {"x_um": [o.dot1_x_um], "y_um": [o.dot1_y_um]} \
+                if o else empty
+        self.sources["spectrum"].data = {"frequency_hz": snap.spectrum_hz,
+                                         "amplitude_um": snap.spectrum_um}
+        rows = {"check": [], "level": [], "message": [], "evidence": []}
+        for c in snap.statuses:
+            rows["check"].append(c.name)
+            rows["level"].append(("OK", "WARN", "ERROR", "STALE")[int(c.level)])
+            rows["message"].append(c.message)
+            rows["evidence"].append(", ".join(f"{k}={v}" for k, v in c.values.items()))
+        self.sources["statuses"].data = rows
+
+    def _orders(self, speeds: list) -> None:
+        top = max([6000.0, *(1.1 * s for s in speeds if math.isfinite(s))])
+        current = self.sources["cascade_orders"].data.get("ys") or [[0.0, 0.0]]
+        if current and abs(current[0][1] - top) < 1.0:
+            return
+        orders = (1.0, 0.5, -1.0, 2.0)
+        self.sources["cascade_orders"].data = {
+            "xs": [[0.0, k * top / 60.0] for k in orders], "ys": [[0.0, top] for _ in orders],
+            "order": [f"{k:g}X" for k in orders]}
+        self.sources["iso_zones"].data = iso_zone_curves(top)
+
+    def stream(self, histories: Mapping[str, History]) -> None:
+        """Append the rows each growing view has not drawn yet."""
+        for name, h in histories.items():
+            known = self.cursors.get(name)
+            if known is None or known[0] != h.generation:  # first call, cleared, or after a replay
+                self.sources[name].data = {c: [] for c in h.columns}
+                cursor = 0
+            else:
+                cursor = known[1]
+            rows, cursor = h.since(cursor)
+            self.cursors[name] = (h.generation, cursor)
+            if rows["time_s"]:
+                self.sources[name].stream(rows, rollover=h.max_rows)
+                if name == "cascade":
+                    self._orders([max(rows["speed_rpm"])])
+
+    def show_histories(self, histories: Mapping[str, Mapping[str, list]]) -> None:
+        """Replace every growing view with the rows given (a replay at one time)."""
+        for name, rows in histories.items():
+            self.sources[name].data = dict(rows)
+        self.cursors.clear()
+        self._orders(list(histories.get("cascade", {}).get("speed_rpm", [])) or [0.0])

@@ -1,0 +1,358 @@
+"""What the dashboard draws, computed from the probe stream and the monitor's output.
+
+No ROS and no plotting library here: the live node, the bag replay and the tests feed the
+same `ViewModel`, and the Bokeh page only copies its arrays into data sources.
+
+Every number comes from the package's one implementation of it (`rotor_diagnostics.core`):
+the probe buffer, keyphasor pulses, order tracking, the order spectrum and its 1X vector
+(`features.harmonic_from_spectrum`), the ISO 7919-3 zones (`severity`); the full spectrum,
+the condition and the vibration levels are the monitor's own (`rotor/spectrum`,
+`rotor/condition`, `/diagnostics`, or the same pipeline over a bag). What is added here is
+only for the eye: the 1X-filtered orbit drawn from the 1X vector, and decimation to what a
+plot can show (a few hundred points per line, the strongest bins of a spectrum).
+
+Instantaneous views (orbits, spectrum, statuses) are a `Snapshot`, replaced at each
+`update()`. Views that grow over time (cascade, Bode/polar, shaft centreline, ISO levels,
+condition timeline) are `History` tables with the stream time of each row, so a browser
+session streams only the new rows, and a replay shows the rows up to the scrubbed time.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from dataclasses import dataclass, field
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from rotor_diagnostics.core.buffer import BufferSettings, ProbeBuffer, fill_nan
+from rotor_diagnostics.core.features import Harmonic, harmonic_from_spectrum
+from rotor_diagnostics.core.keyphasor import pulse_times
+from rotor_diagnostics.core.order_tracking import OrderTracked, order_track
+from rotor_diagnostics.core.pipeline import CheckStatus, Spectrum
+from rotor_diagnostics.core.severity import iso_zone_limits
+from rotor_diagnostics.core.spectrum import order_spectrum
+from rotor_diagnostics.core.stream import STATIONS, ProbeBlock
+from rotor_diagnostics.dashboard.history import History
+
+#: Lanes of the condition timeline; a combined condition (`oil_whip+rub`) shows in each lane.
+CONDITION_LANES: tuple[str, ...] = ("normal", "oil_whirl", "oil_whip", "rub", "unknown")
+LEVEL_NAMES = ("OK", "WARN", "ERROR", "STALE")
+
+
+@dataclass(frozen=True)
+class ViewSettings:
+    """How much each view shows (display choices only; the analysis is the monitor's).
+
+    Attributes:
+        samples_per_rev: order-tracking grid of the orbits (points per revolution drawn).
+        orbit_revolutions: revolutions of the direct orbit.
+        filter_revolutions: revolutions the 1X vector is measured over (order resolution).
+        monitored_station: plane of the Bode/polar plot (the monitor's monitored plane).
+        bearing_stations: planes of the shaft centreline plot.
+        bearing_clearance_um: radial bearing clearance drawn as the centreline's circle.
+        spectrum_max_hz: the spectrum and cascade show −max … +max.
+        spectrum_points: at most this many bins drawn (strongest bin of each group).
+        cascade_step_rpm, cascade_period_s: a new cascade row after this speed change or
+            this much stream time.
+        cascade_lines: strongest bins kept per cascade row.
+        bode_step_rpm: a new Bode point after this speed change.
+        centreline_period_s, level_period_s: stream time between two points of those plots.
+        buffer_s: seconds of probe data kept.
+        history_rows: rows kept per growing view.
+    """
+
+    samples_per_rev: int = 64
+    orbit_revolutions: int = 4
+    filter_revolutions: int = 8
+    monitored_station: str = "disk_c"
+    bearing_stations: tuple[str, ...] = ("bearing_a", "bearing_d")
+    bearing_clearance_um: float = 1000.0
+    spectrum_max_hz: float = 250.0
+    spectrum_points: int = 500
+    cascade_step_rpm: float = 50.0
+    cascade_period_s: float = 5.0
+    cascade_lines: int = 40
+    bode_step_rpm: float = 10.0
+    centreline_period_s: float = 1.0
+    level_period_s: float = 1.0
+    buffer_s: float = 4.0
+    history_rows: int = 20_000
+
+
+@dataclass(frozen=True)
+class Orbit:
+    """One plane's orbits (µm, DC removed): direct and 1X-filtered, with keyphasor dots."""
+
+    station: str
+    x_um: np.ndarray
+    y_um: np.ndarray
+    dot_x_um: np.ndarray
+    dot_y_um: np.ndarray
+    x1_um: np.ndarray
+    y1_um: np.ndarray
+    dot1_x_um: float
+    dot1_y_um: float
+    one_x: Harmonic
+    dc_x_um: float
+    dc_y_um: float
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """The instantaneous views at one stream time."""
+
+    time_s: float | None = None
+    speed_rpm: float | None = None
+    orbits: Mapping[str, Orbit] = field(default_factory=dict)
+    spectrum_hz: np.ndarray = field(default_factory=lambda: np.empty(0))
+    spectrum_um: np.ndarray = field(default_factory=lambda: np.empty(0))
+    condition: str = "unknown"
+    statuses: tuple[CheckStatus, ...] = ()
+    note: str = "no probe data yet"
+    updates: int = 0
+
+
+# ----------------------------------------------------------------------------- pure views
+def filtered_orbit(one_x: Harmonic, points: int) -> tuple[np.ndarray, np.ndarray, complex]:
+    """The 1X orbit z(θ) = F·e^{j(θ+φF)} + R·e^{j(−θ+φR)} over one revolution (closed), and
+    its keyphasor dot z(0), from the 1X vector of `features.harmonic_from_spectrum`."""
+    theta = np.linspace(0.0, 2.0 * np.pi, points + 1)
+    forward = one_x.forward_um * np.exp(1j * math.radians(one_x.forward_phase_deg))
+    reverse = one_x.reverse_um * np.exp(1j * math.radians(one_x.reverse_phase_deg))
+    z = forward * np.exp(1j * theta) + reverse * np.exp(-1j * theta)
+    return z.real, z.imag, complex(forward + reverse)
+
+
+def orbits(tracked: OrderTracked, stations: Sequence[str], orbit_revolutions: int) -> dict[str, Orbit]:
+    """Orbits of every plane of an order-tracked window (rows x, y per station, in order)."""
+    s = tracked.samples_per_rev
+    shown = min(orbit_revolutions, tracked.revolutions) * s
+    result = {}
+    for i, station in enumerate(stations):
+        x, y = tracked.pair(i)
+        dc_x, dc_y = float(np.mean(x)), float(np.mean(y))
+        one = harmonic_from_spectrum(order_spectrum(x, y, s), 1)
+        x1, y1, dot = filtered_orbit(one, s)
+        xs, ys = x[-shown:] - dc_x, y[-shown:] - dc_y
+        result[station] = Orbit(station, xs, ys, xs[::s].copy(), ys[::s].copy(), x1, y1,
+                                dot.real, dot.imag, one, dc_x, dc_y)
+    return result
+
+
+def decimate_spectrum(frequency_hz: np.ndarray, amplitude_um: np.ndarray, max_hz: float,
+                      points: int) -> tuple[np.ndarray, np.ndarray]:
+    """Bins with |f| ≤ `max_hz`, at most `points`: the strongest bin of each group, so no
+    line is lost however many bins the spectrum has."""
+    keep = np.abs(frequency_hz) <= max_hz
+    f, a = frequency_hz[keep], amplitude_um[keep]
+    n = f.shape[0]
+    if n <= points:
+        return f.copy(), a.copy()
+    group = int(math.ceil(n / points))
+    pad = (-n) % group
+    a_pad = np.concatenate([a, np.full(pad, -np.inf)]).reshape(-1, group)
+    pick = np.argmax(a_pad, axis=1) + group * np.arange(a_pad.shape[0])
+    pick = pick[pick < n]
+    return f[pick], a[pick]
+
+
+def strongest_bins(frequency_hz: np.ndarray, amplitude_um: np.ndarray, count: int) -> np.ndarray:
+    """Indices of the `count` strongest bins, in frequency order."""
+    if frequency_hz.shape[0] <= count:
+        return np.arange(frequency_hz.shape[0])
+    return np.sort(np.argpartition(amplitude_um, -count)[-count:])
+
+
+def iso_zone_curves(max_rpm: float, points: int = 60, min_rpm: float = 300.0) -> dict[str, list]:
+    """The ISO 7919-3 zone boundaries A/B, B/C, C/D (µm pk-pk) over a speed range."""
+    speeds = np.linspace(min_rpm, max(max_rpm, 2.0 * min_rpm), points)
+    limits = [iso_zone_limits(float(n)) for n in speeds]
+    return {"speed_rpm": speeds.tolist(), "ab_um": [z.ab_um for z in limits],
+            "bc_um": [z.bc_um for z in limits], "cd_um": [z.cd_um for z in limits]}
+
+
+def condition_of(check: CheckStatus) -> str:
+    """The condition a `condition` status names (its value, or the word before the colon)."""
+    if "condition" in check.values:
+        return check.values["condition"]
+    word = check.message.split(":", 1)[0].strip()
+    return word if word else "unknown"
+
+
+def _float(values: Mapping[str, str], key: str) -> float:
+    try:
+        return float(values.get(key, "nan"))
+    except ValueError:
+        return float("nan")
+
+
+# ----------------------------------------------------------------------------- the model
+class ViewModel:
+    """Holds the stream and the monitor's output; `update()` makes the next Snapshot.
+
+    Feed it in stream order: `add_block` for every probe block, `add_statuses`,
+    `add_condition` and `add_spectrum` as the monitor publishes them. Thread-safe.
+    """
+
+    def __init__(self, settings: ViewSettings | None = None) -> None:
+        self.settings = settings or ViewSettings()
+        s = self.settings
+        self._lock = threading.RLock()
+        self.buffer = ProbeBuffer(BufferSettings(capacity_s=s.buffer_s))
+        rows = s.history_rows
+        self.cascade = History(("speed_rpm", "frequency_hz", "amplitude_um"), rows)
+        self.bode = History(("speed_rpm", "amplitude_um", "lag_deg", "polar_x", "polar_y",
+                             "station"), rows)
+        self.centreline = History(("speed_rpm", "station", "x_um", "y_um"), rows)
+        self.levels = History(("speed_rpm", "station", "pk_pk_um", "zone"), rows)
+        self.timeline = History(("lane", "condition", "message", "level"), rows)
+        self.histories: dict[str, History] = {
+            "cascade": self.cascade, "bode": self.bode, "centreline": self.centreline,
+            "levels": self.levels, "timeline": self.timeline}
+        self.snapshot = Snapshot()
+        self._condition = "unknown"
+        self._statuses: tuple[CheckStatus, ...] = ()
+        self._spectrum: Spectrum | None = None
+        self._speed: float | None = None
+        self._last = {"cascade": (-math.inf, math.nan), "bode": math.nan,
+                      "centreline": -math.inf, "levels": -math.inf, "timeline": (-math.inf, "")}
+        self._updates = 0
+
+    # --- input -------------------------------------------------------------------------
+    @property
+    def time_s(self) -> float | None:
+        """Stream time of the latest accepted probe sample."""
+        return self.buffer.latest_time_s
+
+    def _now(self, time_s: float | None) -> float:
+        if time_s is not None:
+            return time_s
+        return self.buffer.latest_time_s if self.buffer.latest_time_s is not None else 0.0
+
+    def add_block(self, block: ProbeBlock) -> None:
+        with self._lock:
+            before = self.buffer.counters.time_resets
+            self.buffer.push(block)
+            if self.buffer.counters.time_resets != before:
+                self.clear_histories()
+
+    def add_condition(self, condition: str) -> None:
+        with self._lock:
+            self._condition = condition
+
+    def add_statuses(self, statuses: Sequence[CheckStatus], time_s: float | None = None) -> None:
+        """The monitor's checks (`/diagnostics`): timeline rows and vibration levels."""
+        now = self._now(time_s)
+        with self._lock:
+            self._statuses = tuple(statuses)
+            by_name = {c.name: c for c in statuses}
+            check = by_name.get("condition")
+            if check is not None:
+                self._timeline_row(now, check)
+            level = by_name.get("vibration level")
+            if level is not None and now - self._last["levels"] >= self.settings.level_period_s:
+                speed = _float(level.values, "speed_rpm")
+                for station in STATIONS:
+                    pk = _float(level.values, f"{station}_pk_pk_um")
+                    if math.isfinite(speed) and math.isfinite(pk):
+                        self.levels.append(time_s=now, speed_rpm=speed, station=station,
+                                           pk_pk_um=pk, zone=level.values.get(f"{station}_zone", "-"))
+                        self._last["levels"] = now
+
+    def _timeline_row(self, now: float, check: CheckStatus) -> None:
+        condition = condition_of(check)
+        last_t, last_c = self._last["timeline"]
+        if condition == last_c and now - last_t < 5.0:
+            return
+        self._last["timeline"] = (now, condition)
+        lanes = [c for c in condition.split("+") if c in CONDITION_LANES] or ["unknown"]
+        for lane in lanes:
+            self.timeline.append(time_s=now, lane=lane, condition=condition,
+                                 message=check.message, level=LEVEL_NAMES[int(check.level)])
+
+    def add_spectrum(self, spectrum: Spectrum, time_s: float | None = None) -> None:
+        """The monitor's full spectrum (`rotor/spectrum`): drawn, and a cascade row."""
+        now = self._now(time_s)
+        s = self.settings
+        with self._lock:
+            self._spectrum = spectrum
+            speed = self._speed
+            last_t, last_speed = self._last["cascade"]
+            if speed is None or not (abs(speed - last_speed) >= s.cascade_step_rpm
+                                     or now - last_t >= s.cascade_period_s
+                                     or math.isnan(last_speed)):
+                return
+            self._last["cascade"] = (now, speed)
+            f, a = decimate_spectrum(spectrum.frequency_hz, spectrum.amplitude_um,
+                                     s.spectrum_max_hz, s.spectrum_points)
+            for i in strongest_bins(f, a, s.cascade_lines):
+                self.cascade.append(time_s=now, speed_rpm=speed, frequency_hz=float(f[i]),
+                                    amplitude_um=float(a[i]))
+
+    def clear_histories(self) -> None:
+        with self._lock:
+            for h in self.histories.values():
+                h.clear()
+            self._last.update({"cascade": (-math.inf, math.nan), "bode": math.nan,
+                               "centreline": -math.inf, "levels": -math.inf,
+                               "timeline": (-math.inf, "")})
+
+    # --- output ------------------------------------------------------------------------
+    def update(self) -> Snapshot:
+        """Compute the instantaneous views from the buffered stream; add history points."""
+        s = self.settings
+        with self._lock:
+            now = self.buffer.latest_time_s
+            tracked, note = self._track()
+            views: dict[str, Orbit] = {}
+            if tracked is not None:
+                self._speed = tracked.mean_speed_rpm
+                views = orbits(tracked, STATIONS, s.orbit_revolutions)
+                self._history_points(now, tracked.mean_speed_rpm, views)
+            f = a = np.empty(0)
+            if self._spectrum is not None:
+                f, a = decimate_spectrum(self._spectrum.frequency_hz, self._spectrum.amplitude_um,
+                                         s.spectrum_max_hz, s.spectrum_points)
+            self._updates += 1
+            self.snapshot = Snapshot(now, self._speed if tracked is not None else None, views,
+                                     f, a, self._condition, self._statuses, note, self._updates)
+            return self.snapshot
+
+    def _track(self) -> tuple[OrderTracked | None, str]:
+        s = self.settings
+        dt = self.buffer.sample_period_s
+        win = self.buffer.window()
+        if dt is None or win.n_samples < 2:
+            return None, "no probe data yet"
+        pulses = pulse_times(win.time_s, win.keyphasor, dt)
+        pulses = pulses[pulses >= win.time_s[0] - 0.5 * dt]
+        revolutions = min(s.filter_revolutions, pulses.shape[0] - 1)
+        if revolutions < 2:
+            return None, "speed too low or no keyphasor: no orbit (fewer than 3 pulses buffered)"
+        signals = np.vstack([fill_nan(row) for row in win.displacement_um])
+        tracked = order_track(win.time_s, signals, pulses, s.samples_per_rev, revolutions)
+        if tracked is None:
+            return None, "no complete revolution buffered"
+        return tracked, ""
+
+    def _history_points(self, now: float, speed: float, views: Mapping[str, Orbit]) -> None:
+        s = self.settings
+        mon = views.get(s.monitored_station)
+        last_speed = self._last["bode"]
+        if mon is not None and (math.isnan(last_speed) or abs(speed - last_speed) >= s.bode_step_rpm):
+            self._last["bode"] = speed
+            amp = 2.0 * mon.one_x.x_um  # pk-pk of the x probe's 1X, Bently convention
+            lag = mon.one_x.x_lag_deg
+            self.bode.append(time_s=now, speed_rpm=speed, amplitude_um=amp, lag_deg=lag,
+                             polar_x=amp * math.cos(math.radians(-lag)),
+                             polar_y=amp * math.sin(math.radians(-lag)),
+                             station=s.monitored_station)
+        if now - self._last["centreline"] >= s.centreline_period_s:
+            self._last["centreline"] = now
+            for station in s.bearing_stations:
+                o = views.get(station)
+                if o is not None:
+                    self.centreline.append(time_s=now, speed_rpm=speed, station=station,
+                                           x_um=o.dc_x_um, y_um=o.dc_y_um)
