@@ -1,0 +1,255 @@
+"""The dashboard's ROS-free parts: view model, histories, bag replay, controls, access, page.
+
+Streams come from `core.synthetic` with known content (1X vector, DC position, speed
+profile), so each view is checked against what it must show.
+"""
+
+from __future__ import annotations
+
+import ast
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rotor_diagnostics.bags.bagfile import BagWriter
+from rotor_diagnostics.core.levels import Level
+from rotor_diagnostics.core.pipeline import CheckStatus, DiagnosticsPipeline
+from rotor_diagnostics.core.stream import STATIONS
+from rotor_diagnostics.core.synthetic import Component, PlaneMotion, SyntheticRig
+from rotor_diagnostics.dashboard.controls import (AccessError, AccessPolicy, ControlError,
+                                                  control_specs, parse_value)
+from rotor_diagnostics.dashboard.history import History
+from rotor_diagnostics.dashboard.replay import BagReplay, list_bags
+from rotor_diagnostics.dashboard.views import (ViewModel, decimate_spectrum, filtered_orbit,
+                                               iso_zone_curves)
+
+REPO_ROOT = Path(__file__).resolve().parent.parent
+F_UM, R_UM, PHASE_DEG = 20.0, 5.0, 30.0
+DC = {"bearing_a": (10.0, -300.0), "disk_b": (0.0, -500.0), "disk_c": (5.0, -600.0),
+      "bearing_d": (-20.0, -250.0)}
+
+
+def synthetic_rig(speed_points=((0.0, 1000.0), (6.0, 3000.0)), **kw) -> SyntheticRig:
+    """Every plane: a 1X ellipse (forward F at PHASE_DEG, reverse R) around its DC position."""
+    planes = {s: PlaneMotion((Component(order=1, forward_um=F_UM, reverse_um=R_UM,
+                                        forward_phase_deg=PHASE_DEG),), *DC[s]) for s in STATIONS}
+    return SyntheticRig(planes=planes, speed_points=speed_points, **kw)
+
+
+def write_bag(path: Path, duration_s: float = 6.0) -> Path:
+    """A bag of a synthetic run-up (probe blocks only, as a recording of rig_sim holds)."""
+    with BagWriter(path) as writer:
+        writer.add_topic("rotor/probes")
+        for block in synthetic_rig().blocks(duration_s):
+            writer.write_probe_block(block)
+    return path
+
+
+def feed(model: ViewModel, rig: SyntheticRig, duration_s: float) -> None:
+    """Blocks into the model, and the pipeline's assessments, as the live node delivers them."""
+    pipeline = DiagnosticsPipeline()
+    for block in rig.blocks(duration_s):
+        model.add_block(block)
+        a = pipeline.process(block)
+        if a is not None:
+            model.update()
+            model.add_condition(a.condition)
+            model.add_statuses(a.statuses, a.time_s)
+            if a.spectrum is not None:
+                model.add_spectrum(a.spectrum, a.time_s)
+
+
+@pytest.fixture(scope="module")
+def fed_model() -> ViewModel:
+    model = ViewModel()
+    feed(model, synthetic_rig(), 6.0)
+    return model
+
+
+def test_orbits_show_the_1x_vector_and_dc_removed(fed_model: ViewModel) -> None:
+    snap = fed_model.update()
+    assert snap.speed_rpm == pytest.approx(3000.0, rel=0.02)
+    for station in STATIONS:
+        o = snap.orbits[station]
+        assert o.one_x.forward_um == pytest.approx(F_UM, rel=0.01)
+        assert o.one_x.reverse_um == pytest.approx(R_UM, rel=0.02)
+        assert o.one_x.forward_phase_deg == pytest.approx(PHASE_DEG, abs=1.0)
+        assert (o.dc_x_um, o.dc_y_um) == pytest.approx(DC[station], abs=0.1)
+        # the direct orbit is the 1X ellipse (plus 0.05 µm noise), about zero
+        radius = np.hypot(o.x_um, o.y_um)
+        assert radius.max() == pytest.approx(F_UM + R_UM, rel=0.02)
+        assert radius.min() == pytest.approx(F_UM - R_UM, rel=0.03)
+        # keyphasor dots: one per revolution shown, all at the 1X dot
+        assert o.dot_x_um.shape[0] == 4
+        expected = F_UM * np.exp(1j * np.radians(PHASE_DEG)) + R_UM
+        assert o.dot1_x_um + 1j * o.dot1_y_um == pytest.approx(expected, abs=0.3)
+        assert np.abs(o.dot_x_um + 1j * o.dot_y_um - expected).max() < 0.5
+
+
+def test_filtered_orbit_is_the_sum_of_its_circles() -> None:
+    from rotor_diagnostics.core.features import Harmonic
+    one = Harmonic(1, 10.0, 90.0, 4.0, 0.0, 0, 0, 0, 0)
+    x, y, dot = filtered_orbit(one, 64)
+    assert x.shape == (65,) and (x[0], y[0]) == pytest.approx((x[-1], y[-1]))
+    assert dot == pytest.approx(10j + 4.0)
+    r = np.hypot(x, y)
+    assert (r.max(), r.min()) == pytest.approx((14.0, 6.0), rel=1e-3)
+
+
+def test_growing_views_over_a_run_up(fed_model: ViewModel) -> None:
+    bode = fed_model.bode.until(math.inf)
+    speeds = np.array(bode["speed_rpm"])
+    assert len(speeds) >= 8 and np.all(np.diff(speeds) >= fed_model.settings.bode_step_rpm)
+    assert np.array(bode["amplitude_um"]) == pytest.approx(
+        2.0 * abs(F_UM * np.exp(1j * np.radians(PHASE_DEG)) + R_UM), rel=0.02)  # x pk-pk of 1X
+    centre = fed_model.centreline.until(math.inf)
+    assert set(centre["station"]) == {"bearing_a", "bearing_d"}
+    for st, x, y in zip(centre["station"], centre["x_um"], centre["y_um"]):
+        assert (x, y) == pytest.approx(DC[st], abs=0.2)
+    cascade = fed_model.cascade.until(math.inf)
+    assert len(set(cascade["time_s"])) >= 3
+    one_x = [f for f, a in zip(cascade["frequency_hz"], cascade["amplitude_um"]) if a > 10.0]
+    assert one_x, "the cascade rows hold the 1X line"
+    levels = fed_model.levels.until(math.inf)
+    assert set(levels["station"]) == {"bearing_a", "bearing_d"}
+    assert fed_model.timeline.until(math.inf)["lane"][-1] == "normal"
+
+
+def test_statuses_make_timeline_lanes_and_levels() -> None:
+    model = ViewModel()
+    cond = CheckStatus("condition", Level.ERROR, "oil_whip+rub: …", {"condition": "oil_whip+rub"})
+    level = CheckStatus("vibration level", Level.WARN, "ALERT", {
+        "speed_rpm": "4000", "bearing_a_pk_pk_um": "120", "bearing_a_zone": "C"})
+    model.add_statuses([cond, level], time_s=10.0)
+    model.add_statuses([cond, level], time_s=10.5)  # a heartbeat repeats: no new row
+    rows = model.timeline.until(math.inf)
+    assert rows["lane"] == ["oil_whip", "rub"] and rows["level"] == ["ERROR", "ERROR"]
+    assert model.levels.until(math.inf)["zone"] == ["C"]
+
+
+def test_spectrum_decimation_keeps_the_strongest_line() -> None:
+    f = np.linspace(-1000, 1000, 8193)
+    a = np.full_like(f, 0.01)
+    a[np.argmin(np.abs(f - 31.3))] = 50.0
+    df, da = decimate_spectrum(f, a, 250.0, 300)
+    assert df.shape[0] <= 300 and np.abs(df).max() <= 250.0
+    assert da.max() == 50.0 and df[np.argmax(da)] == pytest.approx(31.3, abs=0.2)
+    small, _ = decimate_spectrum(f[:100], a[:100], 2000.0, 300)
+    assert small.shape[0] == 100
+
+
+def test_iso_zone_curves_follow_the_severity_limits() -> None:
+    z = iso_zone_curves(3600.0)
+    i = -1
+    assert z["ab_um"][i] == pytest.approx(4800.0 / math.sqrt(z["speed_rpm"][i]))
+    assert z["cd_um"][i] == pytest.approx(13200.0 / math.sqrt(3600.0))
+
+
+def test_history_since_until_and_clear() -> None:
+    h = History(("v",), max_rows=3)
+    for i in range(5):
+        h.append(time_s=float(i), v=i)
+    rows, cursor = h.since(0)
+    assert rows["v"] == [2, 3, 4] and cursor == 5
+    h.append(time_s=5.0, v=5)
+    assert h.since(cursor)[0]["v"] == [5]
+    assert h.until(3.5)["v"] == [3]
+    generation = h.generation
+    h.clear()
+    assert len(h) == 0 and h.generation == generation + 1
+
+
+def test_bag_replay_shows_the_views_at_a_scrubbed_time(tmp_path: Path) -> None:
+    bag = write_bag(tmp_path / "bags" / "run_up")
+    (tmp_path / "bags" / "not_a_bag").mkdir()
+    assert list_bags(tmp_path / "bags") == [bag]
+    assert list_bags(None) == [] and list_bags(tmp_path / "absent") == []
+    replay = BagReplay(bag, DiagnosticsPipeline)
+    replay.load()
+    assert replay.start_s == 0.0 and replay.end_s == pytest.approx(6.0, abs=0.01)
+    assert replay.assessments >= 8
+    snap = replay.snapshot_at(4.0)
+    assert snap.time_s == pytest.approx(4.0, abs=0.02)
+    assert snap.orbits["disk_c"].one_x.forward_um == pytest.approx(F_UM, rel=0.02)
+    assert snap.spectrum_hz.shape[0] > 0 and snap.statuses
+    rows = replay.histories_at(4.0)
+    assert rows["bode"]["time_s"] and max(rows["bode"]["time_s"]) <= 4.0
+    assert len(rows["bode"]["time_s"]) < len(replay.histories_at(6.0)["bode"]["time_s"])
+
+
+def test_control_values_are_parsed_before_anything_is_sent() -> None:
+    assert parse_value("speed_rpm", " 2500 ") == 2500.0
+    assert parse_value("rub_clearance", "5e-5") == 5e-5
+    for bad, why in (("abc", "not a number"), ("nan", "not a finite"), ("inf", "not a finite"),
+                     ("", "not a number"), ("1" * 60, "too long"), (None, "expected a number")):
+        with pytest.raises(ControlError, match=why):
+            parse_value("speed_rpm", bad)
+    with pytest.raises(ControlError, match="unknown control"):
+        parse_value("config_file", "1")
+
+
+def test_only_the_controls_the_rig_describes_are_shown() -> None:
+    described = [("speed_rpm", "target shaft speed", 0.0, 20000.0),
+                 ("probe_noise_um", "noise", 0.0, 100.0), ("seed", "", None, None)]
+    specs = control_specs(described)
+    assert [s.name for s in specs] == ["speed_rpm", "probe_noise_um"]
+    assert specs[0].range_text == "[0, 20000]"
+    with_preload = control_specs(described + [("bearing_preload_n", "preload", 0.0, 500.0)])
+    assert [s.name for s in with_preload] == ["speed_rpm", "bearing_preload_n", "probe_noise_um"]
+
+
+def test_access_policy() -> None:
+    AccessPolicy().check()
+    assert AccessPolicy().writable(None)
+    with pytest.raises(AccessError, match="--token"):
+        AccessPolicy("0.0.0.0").check()
+    with pytest.raises(AccessError, match="at least 8"):
+        AccessPolicy("0.0.0.0", "short").check()
+    remote = AccessPolicy("0.0.0.0", "s3cret-token")
+    remote.check()
+    assert remote.writable("s3cret-token")
+    assert not remote.writable(None) and not remote.writable("wrong") and not remote.writable("")
+    local_token = AccessPolicy(token="s3cret-token")
+    assert not local_token.writable(None) and local_token.writable("s3cret-token")
+
+
+def test_plots_take_a_snapshot_and_stream_the_histories(fed_model: ViewModel) -> None:
+    from rotor_diagnostics.dashboard.plots import ROOTS, Plots
+    plots = Plots(fed_model.settings)
+    assert set(plots.roots) == set(ROOTS)
+    plots.show_snapshot(fed_model.update())
+    plots.stream(fed_model.histories)
+    for name, source in plots.sources.items():
+        first = next(iter(source.data.values()))
+        assert len(first) > 0, f"source {name} got no data"
+    n = len(plots.sources["bode"].data["time_s"])
+    plots.stream(fed_model.histories)  # nothing new: nothing appended
+    assert len(plots.sources["bode"].data["time_s"]) == n
+
+
+CORE_FORBIDDEN = ("rclpy", "rosbags", "matplotlib", "bokeh")
+
+
+def _imports(path: Path) -> set[str]:
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names |= {a.name.split(".")[0] for a in node.names}
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            names.add(node.module.split(".")[0])
+    return names
+
+
+def test_dashboard_rooms_keep_the_import_rules() -> None:
+    """The monitor never imports the simulator; the dashboard's view model, replay and
+    controls need no ROS; core/ needs no ROS, bags or plotting."""
+    for path in (REPO_ROOT / "rotor_diagnostics").rglob("*.py"):
+        assert "rotor_rig_sim" not in _imports(path), f"{path} imports rotor_rig_sim"
+    for path in (REPO_ROOT / "rotor_diagnostics" / "dashboard").glob("*.py"):
+        assert "rclpy" not in _imports(path), f"{path} imports rclpy"
+    for path in (REPO_ROOT / "rotor_diagnostics" / "core").glob("*.py"):
+        bad = _imports(path) & set(CORE_FORBIDDEN)
+        assert not bad, f"{path} imports {bad}"
