@@ -31,7 +31,7 @@ from rotor_diagnostics.dashboard.replay import BagReplay, list_bags
 from rotor_diagnostics.dashboard.views import ViewModel, ViewSettings
 
 #: Milliseconds between two refreshes of a page (the views update at least twice a second).
-REFRESH_MS = 400
+REFRESH_MS = 250
 TEMPLATE_PATH = Path(__file__).resolve().parent / "templates" / "page.html"
 
 Answer = Callable[[bool, str], None]
@@ -81,7 +81,7 @@ class Page:
         self._seen = -1
         self._inputs: dict[str, TextInput] = {}
         self._reverting = False
-        self.header = Div(name="header", text="rotor_monitoring dashboard: waiting for data",
+        self.header = Div(name="header_view", text="rotor_monitoring dashboard: waiting for data",
                           width=1500)
         self.answer = Div(name="answer", text="", width=300)
         self.control_box = column(Div(text=f"waiting for {html.escape(backend.rig_name)}'s "
@@ -94,7 +94,7 @@ class Page:
             Div(text=f"<b>rig controls</b> ({html.escape(backend.rig_name)} parameter services)"
                      f"<br><i>{html.escape(access)}</i>", width=300, name="access"),
             self.control_box, self.reset_button, self.answer, self._replay_panel(),
-            name="controls")
+            name="controls_view")
         doc.title = "rotor_monitoring dashboard"
         doc.add_root(self.header)
         for name in ROOTS:
@@ -108,32 +108,32 @@ class Page:
     def _replay_panel(self):
         bags = list_bags(self.backend.bag_dir)
         self._bags = {str(p): p for p in bags}
-        options = [(str(p), p.name) for p in bags]
+        options = [("", "(live: choose a bag to replay it)")] + [(str(p), p.name) for p in bags]
         self.bag_select = Select(name="bag", title="replay a recorded bag", width=300,
-                                 options=options, value=options[0][0] if options else "",
-                                 disabled=not options)
-        self.load_button = Button(name="bag_load", label="load bag", disabled=not options,
-                                  width=145)
-        self.live_button = Button(name="live", label="back to live", disabled=True, width=145)
+                                 options=options, value="", disabled=len(options) == 1)
+        self.live_button = Button(name="live", label="back to live", disabled=True, width=300)
         self.scrub = Slider(name="scrub", title="bag sim time (s)", start=0.0, end=1.0,
                             value=0.0, step=0.1, disabled=True, width=300)
-        why = "" if options else (" (no bag folder given: start with --bag-dir DIR)"
-                                  if self.backend.bag_dir is None else
-                                  f" (no bag in {self.backend.bag_dir})")
-        self.replay_status = Div(name="replay_status", text=f"live{why}", width=300)
-        self.load_button.on_click(self._on_load)
+        why = "" if bags else (" (no bag folder given: start with --bag-dir DIR)"
+                               if self.backend.bag_dir is None else
+                               f" (no bag in {self.backend.bag_dir})")
+        self.replay_status = Div(name="replay_status", text=f"live{html.escape(why)}", width=300)
+        self.bag_select.on_change("value", self._on_bag)
         self.live_button.on_click(self._on_live)
         self.scrub.on_change("value_throttled", self._on_scrub)
-        return column(self.bag_select, row(self.load_button, self.live_button), self.scrub,
-                      self.replay_status)
+        return column(self.bag_select, self.scrub, self.live_button, self.replay_status)
 
-    def _on_load(self) -> None:
-        path = self._bags.get(self.bag_select.value)
+    def _on_bag(self, _attr, _old, new) -> None:
+        if new == "":
+            self._on_live()
+            return
+        path = self._bags.get(new)
         if path is None:
             self.replay_status.text = "refused: not one of the listed bags"
             return
-        self.load_button.disabled = True
-        self.replay_status.text = f"loading {html.escape(path.name)} …"
+        self.bag_select.disabled = True
+        self.replay_status.text = f"loading {html.escape(path.name)} (analysing it as the " \
+                                  "monitor would) …"
         replay = BagReplay(path, self.backend.make_pipeline, self.backend.settings)
         threading.Thread(target=self._load, args=(replay,), daemon=True,
                          name="dashboard-bag-load").start()
@@ -147,7 +147,7 @@ class Page:
         self.doc.add_next_tick_callback(partial(self._loaded, replay, error))
 
     def _loaded(self, replay: BagReplay, error: str | None) -> None:
-        self.load_button.disabled = False
+        self.bag_select.disabled = False
         if error is not None:
             self.replay_status.text = f"cannot replay {html.escape(replay.path.name)}: " \
                                       f"{html.escape(error)}"
@@ -177,6 +177,8 @@ class Page:
         self.scrub.disabled = True
         self.live_button.disabled = True
         self.replay_status.text = "live"
+        if self.bag_select.value != "":
+            self.bag_select.value = ""
 
     # --- controls ----------------------------------------------------------------------
     def _build_controls(self, specs: list[ControlSpec]) -> None:
@@ -185,6 +187,7 @@ class Page:
         for spec in specs:
             value = values.get(spec.name)
             box = TextInput(name=f"control_{spec.name}", width=300, disabled=not self.writable,
+                            placeholder=spec.name,
                             title=f"{spec.label} {spec.range_text}",
                             value="" if value is None else f"{value:.6g}",
                             description=spec.description)

@@ -7,8 +7,8 @@ rollover), `show_histories` replaces them wholesale (a replay scrubbed to a time
 source has a `name` (`spectrum`, `orbit_disk_c`, `cascade`, …) so a test or a user's script
 finds it with `Bokeh.documents[0].get_model_by_name(name)`.
 
-Each view is its own document root (`ROOTS`), placed by the page template, so every view
-is a plain element of the page (`id="view-<root>"`).
+Each view is its own document root (named `<view>_view`, `ROOTS` lists the views), placed
+by the page template, so every view is a plain element of the page (`id="view-<view>"`).
 """
 
 from __future__ import annotations
@@ -57,7 +57,7 @@ class Plots:
                       "centreline": self._centreline(), "timeline": self._timeline(),
                       "levels": self._levels()}
         for name, root in self.roots.items():
-            root.name = name
+            root.name = f"{name}_view"  # the sources take the plain names
 
     def _source(self, name: str, **columns) -> ColumnDataSource:
         src = ColumnDataSource(data={k: list(v) for k, v in columns.items()}, name=name)
@@ -192,7 +192,7 @@ class Plots:
         self.sources["statuses"].data = rows
 
     def _orders(self, speeds: list) -> None:
-        top = max([6000.0, *(1.1 * s for s in speeds if math.isfinite(s))])
+        top = max([1000.0, *(1.1 * s for s in speeds if math.isfinite(s))])
         current = self.sources["cascade_orders"].data.get("ys") or [[0.0, 0.0]]
         if current and abs(current[0][1] - top) < 1.0:
             return

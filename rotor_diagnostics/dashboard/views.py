@@ -56,7 +56,8 @@ class ViewSettings:
         spectrum_points: at most this many bins drawn (strongest bin of each group).
         cascade_step_rpm, cascade_period_s: a new cascade row after this speed change or
             this much stream time.
-        cascade_lines: strongest bins kept per cascade row.
+        cascade_lines: strongest bins kept per cascade row, those of at least
+            `cascade_min_fraction` of the row's highest.
         bode_step_rpm: a new Bode point after this speed change.
         centreline_period_s, level_period_s: stream time between two points of those plots.
         buffer_s: seconds of probe data kept.
@@ -74,6 +75,7 @@ class ViewSettings:
     cascade_step_rpm: float = 50.0
     cascade_period_s: float = 5.0
     cascade_lines: int = 40
+    cascade_min_fraction: float = 0.02
     bode_step_rpm: float = 10.0
     centreline_period_s: float = 1.0
     level_period_s: float = 1.0
@@ -287,7 +289,10 @@ class ViewModel:
             self._last["cascade"] = (now, speed)
             f, a = decimate_spectrum(spectrum.frequency_hz, spectrum.amplitude_um,
                                      s.spectrum_max_hz, s.spectrum_points)
+            floor = s.cascade_min_fraction * float(a.max()) if a.size else 0.0
             for i in strongest_bins(f, a, s.cascade_lines):
+                if a[i] < floor:
+                    continue
                 self.cascade.append(time_s=now, speed_rpm=speed, frequency_hz=float(f[i]),
                                     amplitude_um=float(a[i]))
 

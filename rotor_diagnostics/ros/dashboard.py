@@ -88,7 +88,7 @@ class DashboardNode(Node):
                         "uses (relative or absolute), start-up only", read_only=True)).value)
         values = {}
         for name, default, descriptor in (
-                _double("update_period_s", 0.4, "wall time between two view updates [s]", 0.05, 5.0),
+                _double("update_period_s", 0.25, "wall time between two view updates [s]", 0.05, 5.0),
                 _double("bearing_clearance_um", 1000.0, "radial bearing clearance drawn around "
                         "the shaft centreline [µm]", 1.0, 1e5),
                 _double("spectrum_max_hz", 250.0, "spectrum and cascade span ± [Hz]", 10.0, 5000.0)):
