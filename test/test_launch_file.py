@@ -50,6 +50,10 @@ class Node(Recorded):
     pass
 
 
+class IfCondition(Recorded):
+    pass
+
+
 def _module(name: str, **attrs) -> types.ModuleType:
     module = types.ModuleType(name)
     for key, value in attrs.items():
@@ -69,6 +73,7 @@ def description(monkeypatch: pytest.MonkeyPatch) -> LaunchDescription:
     fakes = {
         "launch": _module("launch", LaunchDescription=LaunchDescription),
         "launch.actions": _module("launch.actions", DeclareLaunchArgument=DeclareLaunchArgument),
+        "launch.conditions": _module("launch.conditions", IfCondition=IfCondition),
         "launch.substitutions": _module(
             "launch.substitutions", LaunchConfiguration=LaunchConfiguration
         ),
@@ -117,7 +122,7 @@ def _parameter_overrides(node: Node) -> dict:
 
 def test_declares_the_launch_arguments(description: LaunchDescription) -> None:
     arguments = _arguments(description)
-    assert set(arguments) == {"rig_config", "namespace", "use_sim_time"}
+    assert set(arguments) == {"rig_config", "namespace", "use_sim_time", "dashboard"}
     for argument in arguments.values():
         assert argument.kwargs.get("description"), f"{argument.name} has no description"
     rig_config = Path(arguments["rig_config"].kwargs["default_value"])
@@ -125,18 +130,32 @@ def test_declares_the_launch_arguments(description: LaunchDescription) -> None:
     assert rig_config.is_file(), f"default rig configuration {rig_config} does not exist"
     assert arguments["namespace"].kwargs["default_value"] == ""
     assert arguments["use_sim_time"].kwargs["default_value"] == "false"
+    assert arguments["dashboard"].kwargs["default_value"] == "false"
 
 
 def test_starts_rig_sim_and_diagnostics(description: LaunchDescription) -> None:
     nodes = _nodes(description)
-    assert set(nodes) == {"rig_sim", "rotor_diagnostics"}
+    assert set(nodes) == {"rig_sim", "rotor_diagnostics", "dashboard"}
     assert nodes["rig_sim"].kwargs["executable"] == "rig_sim"
     assert nodes["rotor_diagnostics"].kwargs["executable"] == "diagnostics"
+    assert nodes["dashboard"].kwargs["executable"] == "dashboard"
+    assert "condition" not in nodes["rig_sim"].kwargs
+    assert "condition" not in nodes["rotor_diagnostics"].kwargs
     for node in nodes.values():
         assert node.kwargs["package"] == PACKAGE
         namespace = node.kwargs["namespace"]
         assert isinstance(namespace, LaunchConfiguration)
         assert namespace.variable_name == "namespace"
+
+
+def test_dashboard_only_with_dashboard_true(description: LaunchDescription) -> None:
+    dashboard = _nodes(description)["dashboard"]
+    condition = dashboard.kwargs["condition"]
+    assert isinstance(condition, IfCondition)
+    assert condition.args[0].variable_name == "dashboard"
+    arguments = dashboard.kwargs["arguments"]
+    assert arguments[0] == "--params-file"
+    assert Path(arguments[1]) == REPO_ROOT / "config" / "diagnostics.yaml"
 
 
 def test_launch_arguments_reach_the_nodes(description: LaunchDescription) -> None:
@@ -150,7 +169,7 @@ def test_launch_arguments_reach_the_nodes(description: LaunchDescription) -> Non
 
 @pytest.mark.parametrize(
     ("node_name", "file_name"),
-    [("rig_sim", "rig_sim.yaml"), ("rotor_diagnostics", "diagnostics.yaml")],
+    [("rig_sim", "rig_sim.yaml"), ("rotor_diagnostics", "diagnostics.yaml")],  # the dashboard has none
 )
 def test_parameter_files_exist_and_name_the_node(
     description: LaunchDescription, node_name: str, file_name: str

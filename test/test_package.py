@@ -14,7 +14,7 @@ from catkin_pkg.package import parse_package
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
 PACKAGE = "rotor_monitoring"
-SCRIPTS = ("rig_sim", "diagnostics", "record", "replay", "bifurcation", "evaluate")
+SCRIPTS = ("rig_sim", "diagnostics", "record", "replay", "bifurcation", "evaluate", "dashboard")
 EXEC_DEPENDS = {
     "rclpy",
     "std_msgs",
