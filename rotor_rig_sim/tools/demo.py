@@ -24,6 +24,9 @@ condition the monitor held for `STABLE_S` without a break) against the ground tr
   documented regimes (whirl ~0.48X from ~2400 to ~3600 r/min, whip at 30-31 Hz from
   ~3800 r/min; the tightened bar removes the whirl, not the whip).
 
+The live dashboard (`dashboard`, its URL printed at the start) serves the views of the
+story on http://127.0.0.1:5006/ while it runs (`--dashboard-port`, 0 = none).
+
 `--summary-json FILE` writes the same as JSON (phases, verdicts, truth, figures, the
 condition timeline, the nodes' exit codes).
 
@@ -656,6 +659,30 @@ def start_processes(env: dict[str, str], log_dir: Path, realtime_factor: float
     return processes
 
 
+DASHBOARD_PORT = 5006
+
+
+def start_dashboard(env: dict[str, str], log_dir: Path, port: int) -> subprocess.Popen | None:
+    """The live dashboard beside the two nodes, serving http://127.0.0.1:PORT/ while the story
+    runs (its own session, log in `log_dir`); None for port 0 or when it cannot start."""
+    if port == 0:
+        return None
+    command = executable("dashboard", "rotor_diagnostics.ros.dashboard") + [
+        "--port", str(port), "--params-file", str(config_path("diagnostics.yaml"))]
+    log = open(log_dir / "dashboard.log", "w", encoding="utf-8")  # noqa: SIM115 (closed at stop)
+    try:
+        proc = subprocess.Popen(command, env=env, stdin=subprocess.DEVNULL, stdout=log,
+                                stderr=subprocess.STDOUT, start_new_session=True)
+    except OSError as error:
+        log.close()
+        print(f"dashboard not started ({error}); the demo goes on without it", flush=True)
+        return None
+    proc.log = log  # type: ignore[attr-defined]
+    print(f"dashboard: http://127.0.0.1:{port}/ (pid {proc.pid}; open it to watch the story)",
+          flush=True)
+    return proc
+
+
 def stop_processes(processes: dict[str, subprocess.Popen]) -> dict[str, int]:
     """Stop the nodes in the order they were started, the rig (the data source) first: SIGINT
     (their clean Ctrl-C path), then SIGKILL after `STOP_GRACE_S`. Returns the exit codes."""
@@ -889,6 +916,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--realtime-factor", type=float, default=REALTIME_FACTOR,
                         help=f"sim seconds per wall second (default {REALTIME_FACTOR:g})")
+    parser.add_argument("--dashboard-port", type=int, default=DASHBOARD_PORT,
+                        help=f"serve the live dashboard on this port (default {DASHBOARD_PORT}; "
+                             "0 = no dashboard)")
     parser.add_argument("--summary-json", metavar="FILE",
                         help="write the phases, verdicts, truth and condition timeline as JSON")
     args = parser.parse_args(argv)
@@ -914,10 +944,12 @@ def main(argv: list[str] | None = None) -> int:
     code = 0
     interrupted = False
     processes: dict[str, subprocess.Popen] = {}
+    dashboard: subprocess.Popen | None = None
     context = Context()
     demo = None
     try:
         processes = start_processes(env, log_dir, args.realtime_factor)
+        dashboard = start_dashboard(env, log_dir, args.dashboard_port)
         rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
         demo = Demo(context, processes, log_dir)
         demo.run(PHASES)
@@ -939,6 +971,9 @@ def main(argv: list[str] | None = None) -> int:
         if context.ok():
             rclpy.shutdown(context=context)
         codes = stop_processes(processes)
+        if dashboard is not None and stop_processes({"dashboard": dashboard})["dashboard"] != 0:
+            tail = (log_dir / "dashboard.log").read_text(errors="replace")[-600:]
+            print(f"dashboard exit code {dashboard.returncode}:\n{tail}", flush=True)
         signal.signal(signal.SIGTERM, previous_term)
         signal.signal(signal.SIGINT, previous_int)
     unclean = {n: c for n, c in codes.items() if c != 0}
