@@ -25,7 +25,7 @@ from pathlib import Path
 
 import pytest
 import rclpy
-from rcl_interfaces.srv import GetParameters
+from rcl_interfaces.srv import GetParameters, ListParameters
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -135,6 +135,19 @@ def rig_parameter(ros_node, name: str) -> float:
         node.destroy_client(client)
 
 
+def rig_parameter_names(ros_node) -> list[str]:
+    node, executor = ros_node
+    client = node.create_client(ListParameters, "/rig_sim/list_parameters")
+    try:
+        assert client.wait_for_service(timeout_sec=20.0), "rig_sim/list_parameters not available"
+        future = client.call_async(ListParameters.Request())
+        executor.spin_until_future_complete(future, timeout_sec=20.0)
+        assert future.done(), "rig_sim/list_parameters did not answer"
+        return list(future.result().result.names)
+    finally:
+        node.destroy_client(client)
+
+
 def wait_for(condition, timeout_s: float, what: str, procs=()):
     end = time.monotonic() + timeout_s
     while True:
@@ -228,6 +241,13 @@ def test_live_page_views_controls_and_replay(spawn_process, browser, ros_node, t
     # --- a control changes the rig's parameter (typed as a user types) -----------------------
     wait_for(lambda: browser.execute_script(DEEP_QUERY, 'input[placeholder="speed_rpm"]'),
              30.0, "the rig's controls", procs)
+    wait_for(lambda: browser.execute_script(MODEL, "control_disk2_eccentricity")["value"],
+             10.0, "the rig's current values in the controls", procs)
+    shown = float(browser.execute_script(MODEL, "control_disk2_eccentricity")["value"])
+    assert shown == pytest.approx(rig_parameter(ros_node, "disk2_eccentricity"), rel=1e-5)
+    # a control exists exactly for the parameters the rig declares (bearing_preload_n may not)
+    has_preload = "bearing_preload_n" in rig_parameter_names(ros_node)
+    assert (browser.execute_script(MODEL, "control_bearing_preload_n") is not None) == has_preload
     type_into(browser, "speed_rpm", "1800")
     wait_answer(browser, r"speed_rpm = 1800: accepted by rig_sim", procs)
     assert rig_parameter(ros_node, "speed_rpm") == 1800.0
@@ -257,6 +277,9 @@ def test_live_page_views_controls_and_replay(spawn_process, browser, ros_node, t
     FIGURES.mkdir(parents=True, exist_ok=True)
     for view in VIEWS:
         browser.find_element(By.ID, f"view-{view}").screenshot(str(FIGURES / f"dashboard_{view}.png"))
+    browser.set_window_size(1900, 1250)
+    browser.save_screenshot(str(FIGURES / "dashboard_page.png"))
+    browser.set_window_size(1900, 2400)
 
     # --- without the token the page is read-only, and the server refuses changes ------------
     browser.switch_to.new_window("tab")
@@ -274,6 +297,7 @@ def test_live_page_views_controls_and_replay(spawn_process, browser, ros_node, t
     Select(select).select_by_visible_text("synthetic_run_up")
     wait_for(lambda: (browser.execute_script(MODEL, "replay_status")["text"] or "")
              .startswith("replaying"), 60.0, "the bag to load", procs)
+    browser.execute_script(SET_MODEL, "scrub", "value", 3.0)  # as a drag of the slider ends
     browser.execute_script(SET_MODEL, "scrub", "value_throttled", 3.0)
     wait_for(lambda: "at 3.00 s" in (browser.execute_script(MODEL, "header_view")["text"] or ""),
              15.0, "the replay at 3 s", procs)
@@ -283,7 +307,8 @@ def test_live_page_views_controls_and_replay(spawn_process, browser, ros_node, t
     times = browser.execute_script(
         "return Array.from(Bokeh.documents[0].get_model_by_name('bode').data.time_s)")
     assert times and max(times) <= 3.0
-    browser.find_element(By.ID, "view-controls").screenshot(str(FIGURES / "dashboard_replay.png"))
+    browser.set_window_size(1900, 1250)
+    browser.save_screenshot(str(FIGURES / "dashboard_replay.png"))
     assert severe(browser.get_log("browser")) == []
 
     # --- it stops cleanly ----------------------------------------------------------------------

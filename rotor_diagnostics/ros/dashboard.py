@@ -13,7 +13,8 @@ standard parameter services (`<rig_node>/describe_parameters`, `get_parameters`,
 
 Threads: rclpy spins in a background thread (subscriptions, service answers, the update
 timer); the Bokeh server (tornado) runs in the main thread. SIGINT (once or more) and
-SIGTERM stop the server, then the executor, and exit 0.
+SIGTERM stop the server, then the executor, and exit 0 (signals during that shutdown are
+ignored; SIGKILL still ends a stuck one).
 
 Access: binds 127.0.0.1 by default; another `--address` needs `--token` (at least 8
 characters); when a token is set, pages opened without `?token=...` are read-only. See
@@ -167,8 +168,10 @@ class DashboardNode(Node):
                 if name not in self._described:
                     future = self._describe.call_async(DescribeParameters.Request(names=[name]))
                     future.add_done_callback(lambda f, n=name: self._on_described(n, f))
-        future = self._get.call_async(GetParameters.Request(names=list(CONTROL_NAMES)))
-        future.add_done_callback(self._on_values)
+        if self._specs:  # only names the rig has: one undeclared name empties the answer
+            names = [spec.name for spec in self._specs]
+            future = self._get.call_async(GetParameters.Request(names=names))
+            future.add_done_callback(lambda f: self._on_values(names, f))
 
     def _on_described(self, name: str, future) -> None:
         result = future.result()
@@ -184,12 +187,13 @@ class DashboardNode(Node):
             self._described[name] = ()
         if len(self._described) == len(CONTROL_NAMES):
             self._specs = control_specs([v for v in self._described.values() if v])
+            self._poll()  # their values now
 
-    def _on_values(self, future) -> None:
+    def _on_values(self, names: list[str], future) -> None:
         result = future.result()
         if result is None:
             return
-        for name, value in zip(CONTROL_NAMES, result.values):
+        for name, value in zip(names, result.values):
             if value.type == ParameterType.PARAMETER_DOUBLE:
                 self._values[name] = value.double_value
 
@@ -321,6 +325,11 @@ def main(argv: list[str] | None = None) -> int:
         print(f"dashboard: cannot serve on {args.address}:{args.port}: {error}", file=sys.stderr)
         code = EXIT_STARTUP_ERROR
     finally:
+        # Stopping: further SIGINT/SIGTERM are ignored, so a second Ctrl-C during the
+        # shutdown (or Python's own finalisation, which resets handlers) cannot turn a clean
+        # stop into a signal death.
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
         if server is not None:
             server.stop()
         executor.shutdown(timeout_sec=2.0)
