@@ -2,7 +2,9 @@
 
 Loading reads the bag's probe blocks (`bags.bagfile.read_probe_blocks`) and feeds them, in
 order, to the diagnostics pipeline (the one the live node runs, as `replay` does) and to a
-`ViewModel`, exactly as the live dashboard sees the stream and the monitor: so the growing
+`ViewModel` (updated every `update_period_s` of sim time, as the live page is every
+`update_period_s` of wall time at real time), as the live dashboard sees the stream and the
+monitor: so the growing
 views (cascade, Bode, centreline, levels, timeline) are the live ones. Scrubbing to a time t
 shows those views' rows up to t and the instantaneous views (orbits, spectrum, statuses)
 computed from the blocks of the last `buffer_s` before t and the last assessment before t.
@@ -66,9 +68,10 @@ class BagReplay:
     """
 
     def __init__(self, path: Path | str, make_pipeline: Callable[[], Any],
-                 settings: ViewSettings | None = None) -> None:
+                 settings: ViewSettings | None = None, update_period_s: float = 0.25) -> None:
         self.path = Path(path)
         self.settings = settings or ViewSettings()
+        self.update_period_s = update_period_s
         self._make_pipeline = make_pipeline
         self.model = ViewModel(self.settings)
         self._blocks: list[ProbeBlock] = []
@@ -94,11 +97,16 @@ class BagReplay:
         pipeline = self._make_pipeline()
         model = self.model
         s = self.settings
+        last_update = -float("inf")
         try:
             for block in read_probe_blocks(self.path):
+                end = float(block.time_s[-1])
                 self._blocks.append(block)
-                self._ends.append(float(block.time_s[-1]))
+                self._ends.append(end)
                 model.add_block(block)
+                if end - last_update >= self.update_period_s - 1e-9:
+                    model.update()  # as often in stream time as the live page updates
+                    last_update = end
                 assessment = pipeline.process(block)
                 if assessment is None:
                     continue
@@ -112,7 +120,6 @@ class BagReplay:
                                      tuple(assessment.statuses), spectrum)
                 self._assessments.append(record)
                 self._assessment_times.append(record.time_s)
-                model.update()
                 self._feed(model, record)
                 if progress is not None:
                     progress(record.time_s)
