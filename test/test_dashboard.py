@@ -293,6 +293,10 @@ def test_live_page_views_controls_and_replay(spawn_process, browser, ros_node, t
     assert rig_parameter(ros_node, "speed_rpm") == 2600.0
 
     # --- replay a recorded bag on the same page, scrub through its time ----------------------
+    browser.execute_script(SET_MODEL, "bag", "value", "/etc/passwd")  # a forged choice
+    wait_for(lambda: "refused: not one of the listed bags" in
+             (browser.execute_script(MODEL, "replay_status")["text"] or ""), 10.0,
+             "the forged bag to be refused", procs)
     select = browser.execute_script(DEEP_QUERY, "select")
     Select(select).select_by_visible_text("synthetic_run_up")
     wait_for(lambda: (browser.execute_script(MODEL, "replay_status")["text"] or "")

@@ -109,18 +109,19 @@ class Plots:
 
     def _bode(self):
         src = self._source("bode", time_s=[], speed_rpm=[], amplitude_um=[], lag_deg=[],
-                           polar_x=[], polar_y=[], station=[])
+                           polar_x=[], polar_y=[], station=[], direction=[])
         st = self.settings.monitored_station
-        amp = _fig(f"Bode: 1X of {st}_x", "speed (r/min)", "1X amplitude (µm pk-pk)",
-                   width=420, height=200)
-        amp.scatter("speed_rpm", "amplitude_um", source=src, size=4, color="#1f77b4")
+        runs = factor_cmap("direction", ["#1f77b4", "#ff7f0e"], ["run-up", "coast-down"])
+        amp = _fig(f"Bode: 1X of {st}_x (blue run-up, orange coast-down)", "speed (r/min)",
+                   "1X amplitude (µm pk-pk)", width=420, height=200)
+        amp.scatter("speed_rpm", "amplitude_um", source=src, size=4, color=runs)
         lag = _fig("", "speed (r/min)", "1X phase lag (°)", width=420, height=170,
                    x_range=amp.x_range, y_range=Range1d(0, 360))
-        lag.scatter("speed_rpm", "lag_deg", source=src, size=4, color="#ff7f0e")
+        lag.scatter("speed_rpm", "lag_deg", source=src, size=4, color=runs)
         polar = _fig(f"polar: 1X of {st}_x (angle = −lag)", "µm pk-pk", "µm pk-pk",
                      width=None, height=None, frame_width=290, frame_height=290, match_aspect=True)
         polar.line("polar_x", "polar_y", source=src, color="#1f77b4")
-        polar.scatter("polar_x", "polar_y", source=src, size=4, color="#1f77b4")
+        polar.scatter("polar_x", "polar_y", source=src, size=4, color=runs)
         polar.add_tools(HoverTool(tooltips=[("speed", "@speed_rpm{0} r/min"),
                                             ("1X", "@amplitude_um{0.0} µm ∠ @lag_deg{0}°")]))
         return row(column(amp, lag), polar)

@@ -206,7 +206,7 @@ class ViewModel:
         rows = s.history_rows
         self.cascade = History(("speed_rpm", "frequency_hz", "amplitude_um"), rows)
         self.bode = History(("speed_rpm", "amplitude_um", "lag_deg", "polar_x", "polar_y",
-                             "station"), rows)
+                             "station", "direction"), rows)
         self.centreline = History(("speed_rpm", "station", "x_um", "y_um"), rows)
         self.levels = History(("speed_rpm", "station", "pk_pk_um", "zone"), rows)
         self.timeline = History(("lane", "condition", "message", "level"), rows)
@@ -350,10 +350,12 @@ class ViewModel:
             self._last["bode"] = speed
             amp = 2.0 * mon.one_x.x_um  # pk-pk of the x probe's 1X, Bently convention
             lag = mon.one_x.x_lag_deg
-            self.bode.append(time_s=now, speed_rpm=speed, amplitude_um=amp, lag_deg=lag,
-                             polar_x=amp * math.cos(math.radians(-lag)),
-                             polar_y=amp * math.sin(math.radians(-lag)),
-                             station=s.monitored_station)
+            direction = "run-up" if math.isnan(last_speed) or speed > last_speed else "coast-down"
+            self.bode.append(time_s=now, speed_rpm=speed, amplitude_um=float(amp),
+                             lag_deg=float(lag),
+                             polar_x=float(amp * math.cos(math.radians(-lag))),
+                             polar_y=float(amp * math.sin(math.radians(-lag))),
+                             station=s.monitored_station, direction=direction)
         if now - self._last["centreline"] >= s.centreline_period_s:
             self._last["centreline"] = now
             for station in s.bearing_stations:

@@ -3,8 +3,9 @@
     dashboard [--address 127.0.0.1] [--port 5006] [--token TOKEN] [--bag-dir DIR]
               [--params-file config/diagnostics.yaml] [--ros-args -p rig_node:=rig_sim ...]
 
-A thin rclpy adapter: it subscribes `rotor/probes`, `rotor/condition`, `/diagnostics`,
-`rotor/spectrum` and `rotor/rig_state` and hands them to the ROS-free view model
+A thin rclpy adapter: it subscribes `rotor/probes`, `rotor/condition`, `/diagnostics` (the
+`rotor_diagnostics: *` statuses of its rig's `hardware_id`), `rotor/spectrum` and
+`rotor/rig_state` and hands them to the ROS-free view model
 (`rotor_diagnostics.dashboard.views`); it controls the rig only through the rig node's
 standard parameter services (`<rig_node>/describe_parameters`, `get_parameters`,
 `set_parameters`) and its `<rig_node>/reset` Trigger, so it needs no simulator code.
@@ -94,6 +95,11 @@ class DashboardNode(Node):
                         "the shaft centreline [µm]", 1.0, 1e5),
                 _double("spectrum_max_hz", 250.0, "spectrum and cascade span ± [Hz]", 10.0, 5000.0)):
             values[name] = float(self.declare_parameter(name, default, descriptor).value)
+        hardware_id = str(self.declare_parameter("hardware_id", "", ParameterDescriptor(
+            description="hardware_id of the monitor's /diagnostics statuses to show (several "
+                        "rigs share /diagnostics); empty = this node's namespace, rotor at the "
+                        "root, as the monitor's default", read_only=True)).value)
+        self.hardware_id = hardware_id or self.get_namespace().strip("/") or "rotor"
         station = str(self.declare_parameter("monitored_station", "disk_c", ParameterDescriptor(
             description="plane of the Bode/polar plot (as the monitor's)", read_only=True,
             additional_constraints="one of " + ", ".join(STATIONS))).value)
@@ -143,8 +149,8 @@ class DashboardNode(Node):
                                       throttle_duration_sec=10.0)
 
     def _on_diagnostics(self, msg: DiagnosticArray) -> None:
-        ours = [check_status(s) for s in msg.status if s.name.startswith("rotor_diagnostics: ")
-                or ": " in s.name and s.name.split(": ", 1)[0].endswith("rotor_diagnostics")]
+        ours = [check_status(s) for s in msg.status
+                if s.hardware_id == self.hardware_id and s.name.startswith("rotor_diagnostics: ")]
         if ours:
             self.model.add_statuses(ours)
 
