@@ -338,3 +338,17 @@ def test_another_address_needs_a_token(spawn_process) -> None:
     assert dash.wait(timeout=30.0) == 2
     log = dash.log_path.read_text()
     assert "binding 0.0.0.0" in log and "--token" in log and "Traceback" not in log
+
+
+@pytest.mark.ros
+@pytest.mark.slow
+def test_another_address_with_a_token_serves_the_page(spawn_process) -> None:
+    import urllib.request
+    port = free_port()
+    dash = spawn_process(["dashboard", "--address", "0.0.0.0", "--port", str(port),
+                          "--token", TOKEN])
+    assert dashboard_url(dash) == f"http://0.0.0.0:{port}/?token={TOKEN}"
+    with urllib.request.urlopen(f"http://127.0.0.1:{port}/", timeout=30.0) as reply:
+        page = reply.read().decode()
+    assert reply.status == 200 and "/static/js/bokeh.min.js" in page and "cdn" not in page.lower()
+    assert stop(dash, signal.SIGTERM) == 0

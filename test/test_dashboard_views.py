@@ -253,3 +253,13 @@ def test_dashboard_rooms_keep_the_import_rules() -> None:
     for path in (REPO_ROOT / "rotor_diagnostics" / "core").glob("*.py"):
         bad = _imports(path) & set(CORE_FORBIDDEN)
         assert not bad, f"{path} imports {bad}"
+
+
+def test_websocket_origins_and_urls() -> None:
+    from rotor_diagnostics.dashboard.server import allowed_origins, page_url
+    assert allowed_origins("127.0.0.1", 5006) == ["127.0.0.1:5006", "localhost:5006"]
+    wildcard = allowed_origins("0.0.0.0", 5006, ["proxy.example:443"])
+    assert {"0.0.0.0:5006", "127.0.0.1:5006"} <= set(wildcard) and wildcard[-1] == "proxy.example:443"
+    assert allowed_origins("192.0.2.7", 80) == ["192.0.2.7:80"]
+    assert page_url("127.0.0.1", 5006) == "http://127.0.0.1:5006/"
+    assert page_url("::1", 8000, "s3cret-token") == "http://[::1]:8000/?token=s3cret-token"

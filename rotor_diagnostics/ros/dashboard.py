@@ -199,9 +199,11 @@ class DashboardNode(Node):
         result = future.result()
         if result is None:
             return
+        values = dict(self._values)  # replaced whole: pages read it from another thread
         for name, value in zip(names, result.values):
             if value.type == ParameterType.PARAMETER_DOUBLE:
-                self._values[name] = value.double_value
+                values[name] = value.double_value
+        self._values = values
 
     # --- Backend of the pages (rotor_diagnostics.dashboard.page.Backend) ----------------------
     def controls(self) -> list[ControlSpec] | None:
