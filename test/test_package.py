@@ -149,6 +149,9 @@ def test_install_tree_has_scripts_and_share_files(colcon_workspace: dict) -> Non
         assert in_repo == installed, f"{folder}/: repo {sorted(in_repo)} != installed {sorted(installed)}"
     yaml_files = {name for name in _file_names(REPO_ROOT / "config") if name.endswith(".yaml")}
     assert yaml_files, "config/ holds no *.yaml"
+    templates = list(install.glob("lib/python3*/site-packages/rotor_diagnostics/dashboard/"
+                                  "templates/page.html"))
+    assert templates, "the dashboard's page template is not installed (setup.py package_data)"
 
 
 def _file_names(folder: Path) -> set[str]:
