@@ -352,3 +352,23 @@ def test_another_address_with_a_token_serves_the_page(spawn_process) -> None:
         page = reply.read().decode()
     assert reply.status == 200 and "/static/js/bokeh.min.js" in page and "cdn" not in page.lower()
     assert stop(dash, signal.SIGTERM) == 0
+
+
+@pytest.mark.ros
+@pytest.mark.slow
+def test_make_demo_serves_the_dashboard(tmp_path, capsys) -> None:
+    """`make demo` starts the dashboard beside its two nodes and prints the URL it serves."""
+    import urllib.request
+    from conftest import subprocess_env
+    from rotor_rig_sim.tools import demo
+    port = free_port()
+    proc = demo.start_dashboard(subprocess_env(), tmp_path, port)
+    try:
+        url = f"http://127.0.0.1:{port}/"
+        assert f"dashboard: {url}" in capsys.readouterr().out
+        wait_for(lambda: "dashboard: http" in (tmp_path / "dashboard.log").read_text(), 30.0,
+                 "the demo's dashboard to serve")
+        with urllib.request.urlopen(url, timeout=30.0) as reply:
+            assert reply.status == 200 and "rotor_monitoring dashboard" in reply.read().decode()
+    finally:
+        assert demo.stop_processes({"dashboard": proc}) == {"dashboard": 0}

@@ -43,6 +43,7 @@ def test_demo_runs_the_story_and_summarises_it(tmp_path: Path) -> None:
     assert "rig_sim is up" in out and "rotor_diagnostics is up" in out
     assert "both nodes stopped cleanly (exit code 0)" in out, out[-3000:]
     assert "ROS_DOMAIN_ID=" in out and "(localhost only)" in out
+    assert "dashboard: http://127.0.0.1:5006/" in out  # served while the story runs
 
     summary = json.loads(summary_file.read_text())
     assert summary["nodes_started"] == {"rig_sim": True, "rotor_diagnostics": True}
