@@ -20,7 +20,7 @@ from typing import Any, Callable, Protocol
 
 import jinja2
 from bokeh.document import Document
-from bokeh.layouts import column, row
+from bokeh.layouts import column
 from bokeh.models import Button, Div, Select, Slider, TextInput
 
 from rotor_diagnostics.bags.errors import BagError

@@ -37,7 +37,7 @@ from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, Paramete
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.srv import DescribeParameters, GetParameters, SetParameters
 from rclpy.clock import Clock, ClockType
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException, ShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rclpy.signals import SignalHandlerOptions
@@ -300,7 +300,7 @@ def main(argv: list[str] | None = None) -> int:
     def on_signal(_signum, _frame) -> None:
         if not stopping.is_set():
             stopping.set()
-            loop.add_callback_from_signal(loop.stop)
+            loop.add_callback(loop.stop)  # thread- and signal-safe (call_soon_threadsafe)
 
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
@@ -312,7 +312,7 @@ def main(argv: list[str] | None = None) -> int:
     def spin() -> None:
         try:
             executor.spin()
-        except (ExternalShutdownException, rclpy.executors.ShutdownException):
+        except (ExternalShutdownException, ShutdownException):
             pass
 
     spinner = threading.Thread(target=spin, name="dashboard-ros", daemon=True)
