@@ -311,7 +311,8 @@ def main(argv: list[str] | None = None) -> int:
 
     def spin() -> None:
         try:
-            executor.spin()
+            while not stopping.is_set():  # short waits: the thread ends within 0.1 s of a stop
+                executor.spin_once(timeout_sec=0.1)
         except (ExternalShutdownException, ShutdownException):
             pass
 
@@ -338,12 +339,13 @@ def main(argv: list[str] | None = None) -> int:
         # stop into a signal death.
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
+        stopping.set()
         if server is not None:
             server.stop()
+        spinner.join(timeout=2.0)
         executor.shutdown(timeout_sec=2.0)
         node.destroy_node()
         rclpy.try_shutdown()
-        spinner.join(timeout=2.0)
     return code
 
 
