@@ -31,6 +31,7 @@ setup(
         (f"share/{PACKAGE_NAME}/config/scenarios", share_files("config/scenarios")),
         (f"share/{PACKAGE_NAME}/launch", share_files("launch")),
     ],
+    package_data={"rotor_diagnostics.dashboard": ["templates/*.html"]},
     install_requires=["setuptools"],
     zip_safe=True,
     maintainer="rotor_monitoring developers",
@@ -49,6 +50,7 @@ setup(
             "bifurcation = rotor_rig_sim.tools.bifurcation:main",
             "evaluate = rotor_rig_sim.tools.evaluate:main",
             "dataset = rotor_rig_sim.tools.dataset:main",
+            "dashboard = rotor_diagnostics.ros.dashboard:main",
         ],
     },
 )

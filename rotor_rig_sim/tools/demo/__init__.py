@@ -24,6 +24,9 @@ condition the monitor held for `STABLE_S` without a break) against the ground tr
   documented regimes (whirl ~0.48X from ~2400 to ~3600 r/min, whip at 30-31 Hz from
   ~3800 r/min; the tightened bar removes the whirl, not the whip).
 
+The live dashboard (`dashboard`, its URL printed at the start) serves the views of the
+story on http://127.0.0.1:5006/ while it runs (`--dashboard-port`, 0 = none).
+
 `--summary-json FILE` writes the same as JSON (phases, verdicts, truth, figures, the
 condition timeline, the nodes' exit codes).
 

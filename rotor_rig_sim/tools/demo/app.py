@@ -32,7 +32,8 @@ from rotor_rig_sim.tools.demo.story import (DIAG_NODE, MARKS, PHASES, PRINT_EVER
 from rotor_rig_sim.tools.demo.verdicts import (TRUTH_NOTE, PhaseStats, judge_phase, print_summary,
                                                print_verdicts)
 from rotor_rig_sim.tools.demo.watcher import Watcher, format_live
-from rotor_rig_sim.tools.demo.processes import (DemoError, isolated_environment, start_processes,
+from rotor_rig_sim.tools.demo.processes import (DASHBOARD_PORT, DemoError, isolated_environment,
+                                                start_dashboard, start_processes,
                                                 stop_processes)
 
 
@@ -240,6 +241,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--realtime-factor", type=float, default=REALTIME_FACTOR,
                         help=f"sim seconds per wall second (default {REALTIME_FACTOR:g})")
+    parser.add_argument("--dashboard-port", type=int, default=DASHBOARD_PORT,
+                        help=f"serve the live dashboard on this port (default {DASHBOARD_PORT}; "
+                             "0 = no dashboard)")
     parser.add_argument("--summary-json", metavar="FILE",
                         help="write the phases, verdicts, truth and condition timeline as JSON")
     args = parser.parse_args(argv)
@@ -265,10 +269,12 @@ def main(argv: list[str] | None = None) -> int:
     code = 0
     interrupted = False
     processes: dict[str, subprocess.Popen] = {}
+    dashboard: subprocess.Popen | None = None
     context = Context()
     demo = None
     try:
         processes = start_processes(env, log_dir, args.realtime_factor)
+        dashboard = start_dashboard(env, log_dir, args.dashboard_port)
         rclpy.init(context=context, signal_handler_options=SignalHandlerOptions.NO)
         demo = Demo(context, processes, log_dir)
         demo.run(PHASES)
@@ -290,6 +296,9 @@ def main(argv: list[str] | None = None) -> int:
         if context.ok():
             rclpy.shutdown(context=context)
         codes = stop_processes(processes)
+        if dashboard is not None and stop_processes({"dashboard": dashboard})["dashboard"] != 0:
+            tail = (log_dir / "dashboard.log").read_text(errors="replace")[-600:]
+            print(f"dashboard exit code {dashboard.returncode}:\n{tail}", flush=True)
         signal.signal(signal.SIGTERM, previous_term)
         signal.signal(signal.SIGINT, previous_int)
     unclean = {n: c for n, c in codes.items() if c != 0}

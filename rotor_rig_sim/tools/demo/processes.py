@@ -79,6 +79,30 @@ def start_processes(env: dict[str, str], log_dir: Path, realtime_factor: float
     return processes
 
 
+DASHBOARD_PORT = 5006
+
+
+def start_dashboard(env: dict[str, str], log_dir: Path, port: int) -> subprocess.Popen | None:
+    """The live dashboard beside the two nodes, serving http://127.0.0.1:PORT/ while the story
+    runs (its own session, log in `log_dir`); None for port 0 or when it cannot start."""
+    if port == 0:
+        return None
+    command = executable("dashboard", "rotor_diagnostics.ros.dashboard") + [
+        "--port", str(port), "--params-file", str(find_shipped("diagnostics.yaml"))]
+    log = open(log_dir / "dashboard.log", "w", encoding="utf-8")  # noqa: SIM115 (closed at stop)
+    try:
+        proc = subprocess.Popen(command, env=env, stdin=subprocess.DEVNULL, stdout=log,
+                                stderr=subprocess.STDOUT, start_new_session=True)
+    except OSError as error:
+        log.close()
+        print(f"dashboard not started ({error}); the demo goes on without it", flush=True)
+        return None
+    proc.log = log  # type: ignore[attr-defined]
+    print(f"dashboard: http://127.0.0.1:{port}/ (pid {proc.pid}; open it to watch the story)",
+          flush=True)
+    return proc
+
+
 def stop_processes(processes: dict[str, subprocess.Popen]) -> dict[str, int]:
     """Stop the nodes in the order they were started, the rig (the data source) first: SIGINT
     (their clean Ctrl-C path), then SIGKILL after `STOP_GRACE_S`. Returns the exit codes."""
