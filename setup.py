@@ -23,7 +23,8 @@ setup(
     version="0.1.0",
     packages=find_packages(exclude=["test", "test.*"]),
     # files that packages read at run time (importlib.resources), shipped inside them
-    package_data={"rotor_rig_sim.tools.paper": ["template.md"]},
+    package_data={"rotor_rig_sim.tools.paper": ["template.md"],
+                  "rotor_diagnostics.dashboard": ["templates/*.html"]},
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE_NAME}"]),
         (f"share/{PACKAGE_NAME}", ["package.xml"]),
@@ -31,7 +32,6 @@ setup(
         (f"share/{PACKAGE_NAME}/config/scenarios", share_files("config/scenarios")),
         (f"share/{PACKAGE_NAME}/launch", share_files("launch")),
     ],
-    package_data={"rotor_diagnostics.dashboard": ["templates/*.html"]},
     install_requires=["setuptools"],
     zip_safe=True,
     maintainer="rotor_monitoring developers",

@@ -1,6 +1,6 @@
 """A recorded bag on the dashboard: analysed once when loaded, then shown at any sim time.
 
-Loading reads the bag's probe blocks (`bags.bagfile.read_probe_blocks`) and feeds them, in
+Loading reads the bag's probe blocks (`rotor_diagnostics.bags.read_probe_blocks`) and feeds them, in
 order, to the diagnostics pipeline (the one the live node runs, as `replay` does) and to a
 `ViewModel` (updated every `update_period_s` of sim time, as the live page is every
 `update_period_s` of wall time at real time), as the live dashboard sees the stream and the
@@ -19,7 +19,7 @@ from typing import Any, Callable
 
 import numpy as np
 
-from rotor_diagnostics.bags.bagfile import read_probe_blocks
+from rotor_diagnostics.bags import read_probe_blocks
 from rotor_diagnostics.bags.errors import BagDamaged
 from rotor_diagnostics.core.pipeline import CheckStatus, Spectrum
 from rotor_diagnostics.core.stream import ProbeBlock

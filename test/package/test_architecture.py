@@ -19,8 +19,9 @@ import pytest
 REPO = Path(__file__).resolve().parents[2]
 PACKAGES = ("rotor_diagnostics", "rotor_rig_sim")
 #: Libraries a `core` module must not import: ROS client and messages, bags, plotting, web.
-NOT_IN_CORE = ("rclpy", "rosbags", "matplotlib", "bokeh", "std_msgs", "diagnostic_msgs",
-               "rcl_interfaces", "rosgraph_msgs", "std_srvs", "builtin_interfaces")
+ROS_LIBRARIES = ("rclpy", "std_msgs", "diagnostic_msgs", "rcl_interfaces", "rosgraph_msgs",
+                 "std_srvs", "builtin_interfaces")
+NOT_IN_CORE = ROS_LIBRARIES + ("rosbags", "matplotlib", "bokeh")
 MAX_LINES = 520
 
 
@@ -101,6 +102,14 @@ def _cycle() -> list[str] | None:
         if m not in state and (found := visit(m)):
             return found
     return None
+
+
+def test_the_dashboards_view_model_needs_no_ros() -> None:
+    """rotor_diagnostics.dashboard (views, replay, controls, Bokeh page) runs without rclpy;
+    only its node, rotor_diagnostics.ros.dashboard, wires it to ROS."""
+    offenders = {m: sorted(i for i in deps if i.split(".")[0] in ROS_LIBRARIES)
+                 for m, deps in GRAPH.items() if m.startswith("rotor_diagnostics.dashboard")}
+    assert not {m: d for m, d in offenders.items() if d}
 
 
 def test_no_import_cycles() -> None:

@@ -16,6 +16,7 @@ from rosbags.rosbag2 import CompressionFormat, CompressionMode, StoragePlugin, W
 
 from rotor_diagnostics.bags import TYPESTORE, BagWriter, probe_message, sim_ns
 from rotor_diagnostics.core.stream import ProbeBlock
+from rotor_diagnostics.core.stream import STATIONS
 from rotor_diagnostics.core.synthetic import Component, PlaneMotion, SyntheticRig
 
 N = 200  # samples per block (10 kHz, 20 ms)
@@ -142,5 +143,29 @@ def whirl_bag(path: Path, storage: str = "mcap", seconds: float = 4.0) -> Path:
     rig = SyntheticRig(planes={s: motion for s in ("bearing_a", "disk_b", "disk_c", "bearing_d")})
     with BagWriter(path, storage) as writer:
         for block in rig.blocks(seconds):
+            writer.write_probe_block(block)
+    return path
+
+
+# --- a synthetic run-up (the dashboard's tests) ---------------------------------------------
+#: Every plane of `synthetic_runup`: a 1X ellipse, forward F_UM at PHASE_DEG, reverse R_UM,
+#: around its DC position (µm).
+F_UM, R_UM, PHASE_DEG = 20.0, 5.0, 30.0
+DC = {"bearing_a": (10.0, -300.0), "disk_b": (0.0, -500.0), "disk_c": (5.0, -600.0),
+      "bearing_d": (-20.0, -250.0)}
+
+
+def synthetic_runup(speed_points=((0.0, 1000.0), (6.0, 3000.0)), **kw) -> SyntheticRig:
+    """Every plane: a 1X ellipse (forward F at PHASE_DEG, reverse R) around its DC position."""
+    planes = {s: PlaneMotion((Component(order=1, forward_um=F_UM, reverse_um=R_UM,
+                                        forward_phase_deg=PHASE_DEG),), *DC[s]) for s in STATIONS}
+    return SyntheticRig(planes=planes, speed_points=speed_points, **kw)
+
+
+def write_runup_bag(path: Path, duration_s: float = 6.0) -> Path:
+    """A bag of a synthetic run-up (probe blocks only, as a recording of rig_sim holds)."""
+    with BagWriter(path) as writer:
+        writer.add_topic("rotor/probes")
+        for block in synthetic_runup().blocks(duration_s):
             writer.write_probe_block(block)
     return path

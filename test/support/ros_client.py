@@ -20,7 +20,7 @@ import pytest
 import rclpy
 from rcl_interfaces.msg import Parameter as ParameterMsg
 from rcl_interfaces.msg import ParameterType, ParameterValue
-from rcl_interfaces.srv import GetParameters, SetParameters, SetParametersAtomically
+from rcl_interfaces.srv import GetParameters, ListParameters, SetParameters, SetParametersAtomically
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
@@ -151,6 +151,11 @@ class RosTestClient:
         reply = self.call(GetParameters, f"/{node}/get_parameters",
                           GetParameters.Request(names=list(names)))
         return list(reply.values)
+
+    def list_parameters(self, node: str) -> list[str]:
+        """``/<node>/list_parameters``: the names the node declares."""
+        reply = self.call(ListParameters, f"/{node}/list_parameters", ListParameters.Request())
+        return list(reply.result.names)
 
     def get_parameters(self, node: str, *names: str) -> dict[str, object]:
         """``/<node>/get_parameters``: name -> Python value (see :func:`value_of`)."""

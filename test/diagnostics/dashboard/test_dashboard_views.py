@@ -6,46 +6,24 @@ profile), so each view is checked against what it must show.
 
 from __future__ import annotations
 
-import ast
 import math
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from rotor_diagnostics.bags.bagfile import BagWriter
 from rotor_diagnostics.core.levels import Level
 from rotor_diagnostics.core.pipeline import CheckStatus, DiagnosticsPipeline
 from rotor_diagnostics.core.stream import STATIONS
-from rotor_diagnostics.core.synthetic import Component, PlaneMotion, SyntheticRig
+from rotor_diagnostics.core.synthetic import SyntheticRig
 from rotor_diagnostics.dashboard.controls import (AccessError, AccessPolicy, ControlError,
                                                   control_specs, parse_value)
 from rotor_diagnostics.dashboard.history import History
 from rotor_diagnostics.dashboard.replay import BagReplay, list_bags
+from support.bags import DC, F_UM, PHASE_DEG, R_UM, synthetic_runup as synthetic_rig, \
+    write_runup_bag as write_bag
 from rotor_diagnostics.dashboard.views import (ViewModel, decimate_spectrum, filtered_orbit,
                                                iso_zone_curves)
-
-REPO_ROOT = Path(__file__).resolve().parent.parent
-F_UM, R_UM, PHASE_DEG = 20.0, 5.0, 30.0
-DC = {"bearing_a": (10.0, -300.0), "disk_b": (0.0, -500.0), "disk_c": (5.0, -600.0),
-      "bearing_d": (-20.0, -250.0)}
-
-
-def synthetic_rig(speed_points=((0.0, 1000.0), (6.0, 3000.0)), **kw) -> SyntheticRig:
-    """Every plane: a 1X ellipse (forward F at PHASE_DEG, reverse R) around its DC position."""
-    planes = {s: PlaneMotion((Component(order=1, forward_um=F_UM, reverse_um=R_UM,
-                                        forward_phase_deg=PHASE_DEG),), *DC[s]) for s in STATIONS}
-    return SyntheticRig(planes=planes, speed_points=speed_points, **kw)
-
-
-def write_bag(path: Path, duration_s: float = 6.0) -> Path:
-    """A bag of a synthetic run-up (probe blocks only, as a recording of rig_sim holds)."""
-    with BagWriter(path) as writer:
-        writer.add_topic("rotor/probes")
-        for block in synthetic_rig().blocks(duration_s):
-            writer.write_probe_block(block)
-    return path
-
 
 def feed(model: ViewModel, rig: SyntheticRig, duration_s: float) -> None:
     """Blocks into the model, and the pipeline's assessments, as the live node delivers them."""
@@ -229,30 +207,6 @@ def test_plots_take_a_snapshot_and_stream_the_histories(fed_model: ViewModel) ->
     assert len(plots.sources["bode"].data["time_s"]) == n
 
 
-CORE_FORBIDDEN = ("rclpy", "rosbags", "matplotlib", "bokeh")
-
-
-def _imports(path: Path) -> set[str]:
-    tree = ast.parse(path.read_text(encoding="utf-8"))
-    names = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            names |= {a.name.split(".")[0] for a in node.names}
-        elif isinstance(node, ast.ImportFrom) and node.module:
-            names.add(node.module.split(".")[0])
-    return names
-
-
-def test_dashboard_rooms_keep_the_import_rules() -> None:
-    """The monitor never imports the simulator; the dashboard's view model, replay and
-    controls need no ROS; core/ needs no ROS, bags or plotting."""
-    for path in (REPO_ROOT / "rotor_diagnostics").rglob("*.py"):
-        assert "rotor_rig_sim" not in _imports(path), f"{path} imports rotor_rig_sim"
-    for path in (REPO_ROOT / "rotor_diagnostics" / "dashboard").glob("*.py"):
-        assert "rclpy" not in _imports(path), f"{path} imports rclpy"
-    for path in (REPO_ROOT / "rotor_diagnostics" / "core").glob("*.py"):
-        bad = _imports(path) & set(CORE_FORBIDDEN)
-        assert not bad, f"{path} imports {bad}"
 
 
 def test_websocket_origins_and_urls() -> None:

@@ -15,19 +15,14 @@ the command that installs it (`make venv` does).
 from __future__ import annotations
 
 import html
+import os
 import re
 import shutil
 import signal
 import socket
 import time
-from pathlib import Path
 
 import pytest
-import rclpy
-from rcl_interfaces.srv import GetParameters, ListParameters
-from rclpy.context import Context
-from rclpy.executors import SingleThreadedExecutor
-from rclpy.node import Node
 from selenium import webdriver
 from selenium.webdriver.chrome.options import Options
 from selenium.webdriver.chrome.service import Service
@@ -35,10 +30,14 @@ from selenium.webdriver.common.by import By
 from selenium.webdriver.common.keys import Keys
 from selenium.webdriver.support.ui import Select
 
-from test_dashboard_views import write_bag
+from support.bags import write_runup_bag as write_bag
+from support.paths import REPO_ROOT
+from support.processes import subprocess_env
 
-REPO_ROOT = Path(__file__).resolve().parent.parent
-FIGURES = REPO_ROOT / "docs" / "figures"
+#: Screenshots go to out/screenshots (ignored); ROTOR_UPDATE_SCREENSHOTS=1 writes the
+#: README's copies in docs/figures instead.
+FIGURES = REPO_ROOT / ("docs/figures" if os.environ.get("ROTOR_UPDATE_SCREENSHOTS") == "1"
+                       else "out/screenshots")
 VIEWS = ("orbits", "spectrum", "cascade", "bode", "centreline", "timeline", "levels", "controls")
 TOKEN = "test-token-1234"
 READY_TIMEOUT_S = 120.0   # the rig's first start compiles its numba kernels
@@ -108,43 +107,8 @@ def browser():
     driver.quit()
 
 
-@pytest.fixture
-def ros_node():
-    context = Context()
-    rclpy.init(context=context)
-    node = Node("dashboard_test", context=context)
-    executor = SingleThreadedExecutor(context=context)
-    executor.add_node(node)
-    yield node, executor
-    executor.shutdown()
-    node.destroy_node()
-    rclpy.shutdown(context=context)
-
-
-def rig_parameter(ros_node, name: str) -> float:
-    node, executor = ros_node
-    client = node.create_client(GetParameters, "/rig_sim/get_parameters")
-    try:
-        assert client.wait_for_service(timeout_sec=20.0), "rig_sim/get_parameters not available"
-        future = client.call_async(GetParameters.Request(names=[name]))
-        executor.spin_until_future_complete(future, timeout_sec=20.0)
-        assert future.done(), "rig_sim/get_parameters did not answer"
-        return future.result().values[0].double_value
-    finally:
-        node.destroy_client(client)
-
-
-def rig_parameter_names(ros_node) -> list[str]:
-    node, executor = ros_node
-    client = node.create_client(ListParameters, "/rig_sim/list_parameters")
-    try:
-        assert client.wait_for_service(timeout_sec=20.0), "rig_sim/list_parameters not available"
-        future = client.call_async(ListParameters.Request())
-        executor.spin_until_future_complete(future, timeout_sec=20.0)
-        assert future.done(), "rig_sim/list_parameters did not answer"
-        return list(future.result().result.names)
-    finally:
-        node.destroy_client(client)
+def rig_parameter(ros_client, name: str) -> float:
+    return float(ros_client.get_parameters("rig_sim", name)[name])
 
 
 def wait_for(condition, timeout_s: float, what: str, procs=()):
@@ -191,7 +155,6 @@ def wait_answer(driver, pattern: str, procs) -> str:
 
 
 def stop(proc, sig=signal.SIGINT, times: int = 1) -> int:
-    import os
     for _ in range(times):
         os.killpg(proc.pid, sig)
         time.sleep(0.3)
@@ -200,7 +163,7 @@ def stop(proc, sig=signal.SIGINT, times: int = 1) -> int:
 
 @pytest.mark.ros
 @pytest.mark.slow
-def test_live_page_views_controls_and_replay(spawn_process, browser, ros_node, tmp_path) -> None:
+def test_live_page_views_controls_and_replay(spawn_process, browser, ros_client, tmp_path) -> None:
     bags = tmp_path / "bags"
     write_bag(bags / "synthetic_run_up")
     rig = spawn_process(["rig_sim", "--ros-args", "--params-file", "config/rig_sim.yaml",
@@ -243,29 +206,29 @@ def test_live_page_views_controls_and_replay(spawn_process, browser, ros_node, t
     wait_for(lambda: browser.execute_script(MODEL, "control_disk2_eccentricity")["value"],
              10.0, "the rig's current values in the controls", procs)
     shown = float(browser.execute_script(MODEL, "control_disk2_eccentricity")["value"])
-    assert shown == pytest.approx(rig_parameter(ros_node, "disk2_eccentricity"), rel=1e-5)
+    assert shown == pytest.approx(rig_parameter(ros_client, "disk2_eccentricity"), rel=1e-5)
     # a control exists exactly for the parameters the rig declares (bearing_preload_n may not)
-    has_preload = "bearing_preload_n" in rig_parameter_names(ros_node)
+    has_preload = "bearing_preload_n" in ros_client.list_parameters("rig_sim")
     assert (browser.execute_script(MODEL, "control_bearing_preload_n") is not None) == has_preload
     type_into(browser, "speed_rpm", "1800")
     wait_answer(browser, r"speed_rpm = 1800: accepted by rig_sim", procs)
-    assert rig_parameter(ros_node, "speed_rpm") == 1800.0
+    assert rig_parameter(ros_client, "speed_rpm") == 1800.0
 
     # --- a rejected value shows its reason; the rig runs on unchanged ----------------------
     type_into(browser, "speed_rpm", "99999")
     text = wait_answer(browser, r"rejected by rig_sim", procs)
     assert "99999" in text and "20000" in text and "unchanged" in text
-    assert rig_parameter(ros_node, "speed_rpm") == 1800.0
+    assert rig_parameter(ros_client, "speed_rpm") == 1800.0
     wait_for(lambda: browser.execute_script(MODEL, "control_speed_rpm")["value"] == "1800",
              5.0, "the control to show the rig's value again", procs)
     type_into(browser, "speed_rpm", "fast")
     wait_answer(browser, r"'fast' is not a number: nothing sent", procs)
-    assert rig_parameter(ros_node, "speed_rpm") == 1800.0
+    assert rig_parameter(ros_client, "speed_rpm") == 1800.0
 
     # --- more controls: noise, the target speed, and a reset (a click on the button) ---------
     type_into(browser, "probe_noise_um", "1.0")
     wait_answer(browser, r"probe_noise_um = 1: accepted", procs)
-    assert rig_parameter(ros_node, "probe_noise_um") == 1.0
+    assert rig_parameter(ros_client, "probe_noise_um") == 1.0
     type_into(browser, "speed_rpm", "2600")
     wait_answer(browser, r"speed_rpm = 2600: accepted", procs)
     browser.execute_script(DEEP_QUERY, "button.bk-btn-warning").click()
@@ -289,7 +252,7 @@ def test_live_page_views_controls_and_replay(spawn_process, browser, ros_node, t
     assert browser.execute_script(MODEL, "reset")["disabled"] is True
     browser.execute_script(SET_MODEL, "control_speed_rpm", "value", "3000")  # a forged change
     wait_answer(browser, r"not changed: this page is read-only", procs)
-    assert rig_parameter(ros_node, "speed_rpm") == 2600.0
+    assert rig_parameter(ros_client, "speed_rpm") == 2600.0
 
     # --- replay a recorded bag on the same page, scrub through its time ----------------------
     browser.execute_script(SET_MODEL, "bag", "value", "/etc/passwd")  # a forged choice
@@ -358,8 +321,7 @@ def test_another_address_with_a_token_serves_the_page(spawn_process) -> None:
 def test_make_demo_serves_the_dashboard(tmp_path, capsys) -> None:
     """`make demo` starts the dashboard beside its two nodes and prints the URL it serves."""
     import urllib.request
-    from conftest import subprocess_env
-    from rotor_rig_sim.tools import demo
+    from rotor_rig_sim.tools.demo import processes as demo
     port = free_port()
     proc = demo.start_dashboard(subprocess_env(), tmp_path, port)
     try:
