@@ -58,6 +58,8 @@ BATCH_WALL_S = 0.05
 MAX_LAG_S = 1.0
 #: Wall seconds over which the achieved real-time factor is measured.
 RATE_WINDOW_S = 2.0
+#: Achieved over asked real-time factor below which the rig reports it is falling behind.
+BEHIND_FRACTION = 0.95
 #: Seconds between two "slower than real time" warnings.
 WARN_PERIOD_S = 10.0
 #: Shortest timer period (s): blocks due faster than this are batched per callback.
@@ -150,6 +152,7 @@ class RigSimNode(Node):
 
         self._rate_samples: collections.deque[tuple[float, float]] = collections.deque()
         self._achieved_factor = float("nan")
+        self._behind = False
         self._last_warning = -math.inf
         wall_period = self._block_s / self._realtime_factor if self._realtime_factor > 0 else 0.0
         steady = Clock(clock_type=ClockType.STEADY_TIME)
@@ -315,7 +318,9 @@ class RigSimNode(Node):
         wall = samples[-1][0] - samples[0][0]
         if wall >= 0.5 * RATE_WINDOW_S:
             self._achieved_factor = (samples[-1][1] - samples[0][1]) / wall
-        if self._pacer.dropped and now - self._last_warning >= WARN_PERIOD_S:
+            self._behind = 0.0 < self._realtime_factor and \
+                self._achieved_factor < BEHIND_FRACTION * self._realtime_factor
+        if (self._pacer.dropped or self._behind) and now - self._last_warning >= WARN_PERIOD_S:
             self._last_warning = now
             self.get_logger().warning(
                 f"the rig integrates slower than realtime_factor {self._realtime_factor:g}: "
@@ -343,6 +348,7 @@ class RigSimNode(Node):
             ("integration_steps", state.integration_steps),
             ("rejected_steps", state.rejected_steps),
             ("achieved_realtime_factor", self._achieved_factor),
+            ("falling_behind", self._behind),
             # Live parameters; the target speed gets its own key (speed_rpm is the actual speed).
             ("speed_target_rpm", p.speed_rpm),
         ]
@@ -365,8 +371,13 @@ class RigSimNode(Node):
             status.level = DiagnosticStatus.ERROR
             events.append(f"journal at the bearing shell (eccentricity "
                           f"{state.journal_eccentricity_max:.2f})")
+        elif self._behind:
+            status.level = DiagnosticStatus.WARN
         else:
             status.level = DiagnosticStatus.OK
+        if self._behind:
+            events.append(f"slower than realtime_factor {self._realtime_factor:g} (achieved "
+                          f"{self._achieved_factor:.2f})")
         disks = [name for name, hit in (("B", state.rub_contact_b), ("C", state.rub_contact_c))
                  if hit]
         if disks:

@@ -320,3 +320,19 @@ def test_pacer_catches_up_without_drift_and_drops_a_hopeless_backlog() -> None:
     assert pacer.due(100.1) == 1        # block 5 at exactly 100.10: on schedule, no drift
     assert pacer.due(105.0) == 1 and pacer.dropped == 1   # 4.9 s behind: start again from now
     assert Pacer(0.0, 0.0).due(123.0) == Pacer.UNLIMITED
+
+
+@pytest.mark.ros
+def test_a_rig_asked_for_more_than_it_can_reports_falling_behind(spawn_process, client) -> None:
+    """Asked for 1000× real time (far beyond one core), the rig says so in rotor/rig_state
+    (WARN, falling_behind true, the achieved factor) and in its log."""
+    proc = spawn_process(rig_args(speed_rpm=4000.0, realtime_factor=1000.0))
+    client.wait_ready(proc)
+    values = client.wait_for_state(lambda v: v.get("falling_behind") == "true", 60.0, proc,
+                                   "a rig state saying it falls behind")
+    assert float(values["achieved_realtime_factor"]) < 950.0
+    state = client.states[-1]
+    assert int.from_bytes(state.level, "little") >= 1 and "slower than realtime_factor" in \
+        state.message
+    client.spin_until(lambda: "slower than realtime_factor 1000" in proc.log_path.read_text(),
+                      30.0, proc, "the log's warning")
