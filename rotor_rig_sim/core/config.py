@@ -14,6 +14,7 @@ import math
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
+from collections.abc import Mapping
 from typing import Any
 
 import numpy as np
@@ -433,14 +434,26 @@ def read_yaml(path: Path, error: type[ConfigError] = ConfigError) -> Any:
         raise error(f"{path}: not valid YAML ({' '.join(str(cause).split())})") from None
 
 
-def load_config(name_or_path: str | Path) -> RigConfig:
-    """Load and validate a rig configuration YAML file.
+def merged(data: Any, overrides: Mapping[str, Any]) -> Any:
+    """`data` with `overrides` laid over it, mapping into mapping (a rig variant)."""
+    if not isinstance(data, dict) or not overrides:
+        return data
+    out = dict(data)
+    for key, value in overrides.items():
+        out[key] = merged(out.get(key), value) if isinstance(value, Mapping) and \
+            isinstance(out.get(key), dict) else value
+    return out
+
+
+def load_config(name_or_path: str | Path, overrides: Mapping[str, Any] | None = None) -> RigConfig:
+    """Load and validate a rig configuration YAML file, with `overrides` laid over it.
 
     Raises:
-        ConfigError: the file is missing, not YAML, or has an invalid value.
+        ConfigError: the file is missing, not YAML, or has an invalid value (also one that
+            an override brought in).
     """
     path = resolve_config_path(str(name_or_path))
-    data = read_yaml(path)
+    data = merged(read_yaml(path), overrides or {})
     try:
         return config_from_dict(data, str(path))
     except ConfigError as error:

@@ -20,7 +20,7 @@ from rotor_diagnostics.core.monitor import Monitor, classifier_factory
 from rotor_diagnostics.core.pipeline import Assessment, DiagnosticsSettings
 from rotor_diagnostics.core.stream import ProbeBlock
 from rotor_diagnostics.core.scoring import EvaluationResult, ScenarioRun, WindowRecord, score
-from rotor_rig_sim.core.config import RigConfig, load_config
+from rotor_rig_sim.core.config import RigConfig
 from rotor_rig_sim.core.scenario import ScenarioPlayer, scenario_from_dict
 from rotor_rig_sim.core.simulator import LiveParameters, RigSimulator, validate_change
 from rotor_rig_sim.tools.matrix.schema import FaultMatrix, MatrixScenario, ScenarioRunError, \
@@ -61,10 +61,10 @@ class ScenarioSetup:
 def scenario_setup(matrix: FaultMatrix, scenario: MatrixScenario) -> ScenarioSetup:
     """The scenario's rig, starting parameters and monitor settings, as the runner uses them."""
     rig = matrix.rigs[scenario.rig]
-    config = load_config(rig.config_path)
+    config = rig.load_config()
     settings = diagnostics_settings(rig.diagnostics, scenario.diagnostics)
     threshold = rig.truth.threshold_rpm if rig.truth.threshold_rpm is not None \
-        else linear_threshold_rpm(config, rig.config_path)
+        else linear_threshold_rpm(config, rig.config_key)
     start = dict(scenario.start)
     if not math.isnan(scenario.noise_um):
         start["probe_noise_um"] = scenario.noise_um

@@ -13,8 +13,7 @@ from typing import Any, Mapping, Sequence
 
 from rotor_diagnostics.core.classifier import RuleThresholds
 from rotor_diagnostics.core.pipeline import DiagnosticsSettings
-from rotor_rig_sim.core.config import ConfigError, read_yaml
-from rotor_rig_sim.core.config import resolve_config_path
+from rotor_rig_sim.core.config import ConfigError, RigConfig, load_config, read_yaml, resolve_config_path
 from rotor_rig_sim.core.scenario import ScenarioError, scenario_from_dict
 from rotor_rig_sim.core.simulator import LIMITS, LiveParameters, ParameterError, validate_change
 
@@ -22,7 +21,7 @@ DEFAULT_MATRIX = "fault_matrix.yaml"
 
 _TOP_KEYS = ("name", "description", "grace_revolutions", "block_samples", "rigs", "scenarios")
 _RIG_KEYS = ("config", "lock_hz", "lock_band", "rub_min_fraction", "subsync_min_fraction",
-             "subsync_band", "threshold_rpm", "diagnostics", "tell_rub_clearance")
+             "subsync_band", "threshold_rpm", "diagnostics", "tell_rub_clearance", "variant")
 _SCENARIO_KEYS = ("name", "description", "rig", "seed", "noise_um", "healthy", "start", "from_rest",
                   "scenario", "steps", "sweep", "end_s", "diagnostics")
 _SWEEP_KEYS = ("parameter", "values", "first_at_s", "every_s")
@@ -70,6 +69,18 @@ class MatrixRig:
     #: rebuilt, recent blocks replayed, as the node does on a live parameter change)
     #: whenever a step moves the bar
     tell_rub_clearance: bool = False
+    #: overrides laid over the configuration file (a rig variant: another viscosity,
+    #: clearance, shaft or masses), validated like the file itself
+    variant: Mapping[str, Any] = field(default_factory=dict)
+
+    def load_config(self) -> RigConfig:
+        """The rig's configuration with its variant applied."""
+        return load_config(self.config_path, self.variant)
+
+    @property
+    def config_key(self) -> str:
+        """Identifies the configuration, variant included (for caches)."""
+        return f"{self.config_path}|{sorted(_flat(self.variant).items())!r}"
 
 
 @dataclass(frozen=True)
@@ -242,8 +253,27 @@ def _rig(name: str, data: Any, where: str) -> MatrixRig:
     tell = data.get("tell_rub_clearance", False)
     if not isinstance(tell, bool):
         raise MatrixError(f"{where}.tell_rub_clearance: expected true or false, got {tell!r}")
-    return MatrixRig(name, str(data["config"]), truth, _diagnostics(data.get("diagnostics"),
-                                                                     f"{where}.diagnostics"), tell)
+    variant = data.get("variant", {})
+    if not isinstance(variant, dict):
+        raise MatrixError(f"{where}.variant: expected a mapping of configuration overrides, "
+                          f"got {variant!r}")
+    rig = MatrixRig(name, str(data["config"]), truth,
+                    _diagnostics(data.get("diagnostics"), f"{where}.diagnostics"), tell, variant)
+    try:
+        rig.load_config()
+    except ConfigError as error:
+        raise MatrixError(f"{where}: {error}") from None
+    return rig
+
+
+def _flat(values: Mapping[str, Any], prefix: str = "") -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in values.items():
+        if isinstance(value, Mapping):
+            out.update(_flat(value, f"{prefix}{key}."))
+        else:
+            out[f"{prefix}{key}"] = repr(value)
+    return out
 
 
 def _steps(data: dict[str, Any], where: str, base_dir: Path | None) -> tuple[list[tuple[float, dict]], float | None]:
