@@ -1,0 +1,22 @@
+"""The held-out matrix is held out: nothing in it repeats the tuning matrix (issue 10)."""
+
+from __future__ import annotations
+
+from rotor_rig_sim.tools.matrix import load_matrix
+
+
+def test_the_held_out_matrix_shares_no_seed_noise_level_or_scenario_with_the_tuning_one() -> None:
+    tuning, held_out = load_matrix("fault_matrix.yaml"), load_matrix("fault_matrix_holdout.yaml")
+    assert not {s.seed for s in tuning.scenarios} & {s.seed for s in held_out.scenarios}
+    assert not {s.noise_um for s in tuning.scenarios} & {s.noise_um for s in held_out.scenarios}
+    assert not {s.name for s in tuning.scenarios} & {s.name for s in held_out.scenarios}
+
+
+def test_it_covers_both_rigs_variants_faults_and_enough_healthy_time() -> None:
+    held_out = load_matrix("fault_matrix_holdout.yaml")
+    configs = {rig.config_path for rig in held_out.rigs.values()}
+    assert {"test_rig.yaml", "paper_rig.yaml"} <= configs
+    assert sum(1 for rig in held_out.rigs.values() if rig.variant) >= 5
+    assert sum(s.end_s for s in held_out.scenarios if s.healthy) >= 1800.0   # the FA target's base
+    truth_rigs = {s.rig for s in held_out.scenarios if not s.healthy}
+    assert truth_rigs >= {"test_rig", "paper_rig", "test_rig_stiff", "test_rig_soft"}
