@@ -12,7 +12,7 @@ PYTEST_ARGS ?=
 # The venv's scripts first on PATH, so nodes started by tests and demos are ours.
 RUN := env PATH="$(VENV_BIN):$$PATH"
 
-.PHONY: venv browser test test-fast demo bench paper clean
+.PHONY: venv browser test test-fast demo bench learnt paper clean
 
 venv: $(STAMP) browser
 
@@ -56,6 +56,16 @@ bench: venv
 		echo "== $$f"; \
 		$(RUN) $(VENV)/bin/python "$$f"; \
 	done
+
+# The learnt baseline: the tuning matrix's windows as a dataset, one model per condition
+# trained on them, scored on the held-out matrix like any user's classifier.
+learnt: venv
+	$(RUN) $(VENV)/bin/dataset --matrix fault_matrix.yaml --output out/dataset/fault_matrix
+	$(RUN) $(VENV)/bin/python -m rotor_diagnostics.learnt.train out/dataset/fault_matrix \
+		--output out/learnt/baseline.joblib
+	$(RUN) env ROTOR_LEARNT_MODEL=out/learnt/baseline.joblib $(VENV)/bin/evaluate \
+		--matrix fault_matrix_holdout.yaml --report out/learnt/holdout.json \
+		--classifier rotor_diagnostics.learnt.model:LearntClassifier
 
 paper: venv
 	$(RUN) $(VENV)/bin/python -m rotor_rig_sim.tools.paper
