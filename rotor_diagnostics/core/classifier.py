@@ -25,30 +25,40 @@ passes every verdict through a `Debouncer`, so user classifiers are scored on eq
 - *sub-synchronous line*: the strongest forward line of the monitored plane's Hz spectrum
   in 0.1–0.9X counts if ≥ `subsync_min_um`, ≥ `subsync_min_ratio_to_1x` × forward 1X and
   ≥ `subsync_min_snr` × the noise floor.
-- *trend*: over the history, d ln f / d ln speed ≥ `trend_tracks_min_slope` means the line
-  tracks speed (whirl); |slope| ≤ `trend_fixed_max_slope` means it is fixed in Hz (whip).
-  Judged only with ≥ `trend_min_points` sightings spanning ≥ `trend_min_speed_span` of speed.
+- *trend*: per line (`features.SubsyncHistory`): a sighting continues the current line
+  while it is continuous in frequency and time; a jump to another line (a whirl at 15 Hz,
+  later a whip at 31 Hz) starts a new trend. Over the current line's newest sightings
+  (spanning a few per cent of speed, within the last few seconds), d ln f / d ln speed ≥
+  `trend_tracks_min_slope` means the line tracks speed (whirl); |slope| ≤
+  `trend_fixed_max_slope` means it is fixed in Hz (whip). Judged only with ≥
+  `trend_min_points` sightings spanning ≥ `trend_min_speed_span` of speed; at constant
+  speed the line is judged by where it sits (f_n, ½X), so nothing hangs on `history_s`.
 - *oil whip*: the line counts, does not track speed, and either lies within
   `whip_fn_tolerance` of the first natural frequency f_n (speed ≥ `whip_min_speed_factor`
   × f_n and ½X beyond f_n by `whip_half_x_margin`, or fixed in Hz), or — f_n unknown — is
   fixed in Hz with a ratio ≤ `whip_max_ratio`. Judging "½X has passed f_n" rather than a
   fixed ratio keeps whip recognised when a tightened rub bar stiffens the rotor and moves
-  the lock up to 0.486X (the rig's whirl itself runs at 0.48–0.49X); without f_n the
-  ratio is what separates whip from a whirl near ½X that is merely approaching it.
-- *oil whirl*: the line counts, is not whip, is not fixed in Hz, is not locked at exactly
-  ½X (within `exact_order_tolerance`, or two stationary keyphasor dots: that is a rub
-  subharmonic), and its ratio lies in [`whirl_ratio_min`, `whirl_ratio_max`]. In the rig
-  model whirl runs at 0.49–0.5X, so the upper limit is ½X itself.
+  the lock up to 0.49X (test_rig at 4000 r/min: 32.3-32.6 Hz); without f_n the ratio is
+  what separates whip from a whirl near ½X that is merely approaching it.
+- *oil whirl*: the line counts, is not whip, is not fixed in Hz, and its ratio lies in
+  [`whirl_ratio_min`, `whirl_ratio_max`]. A lightly loaded bearing's whirl is entrained by
+  1X at exactly ½X (two stationary keyphasor dots; test_rig at 1800-3000 r/min), so an exact
+  ½X is whirl unless it is smaller than 1X beside other rub evidence (then it is the rub's
+  subharmonic).
 - *rub* (each of `rub_stations` with valid probes and a 1X of at least `rub_min_1x_um`,
-  below which the orbit is noise): partial when at least `rub_min_indicators` of:
-  harmonics ((2X² + 3X²)^½ / 1X ≥ `rub_harmonic_ratio`), exact
-  subharmonic (½X or ⅓X within `exact_order_tolerance` and ≥ `rub_subharmonic_ratio` × 1X,
-  or ≥ 2 stationary keyphasor dots), reverse energy ≥ `rub_reverse_fraction`, orbit
-  flattening ≥ `rub_flattening`; or alone when ≥ `rub_near_clearance_fraction` of samples
-  lie near a configured clearance. Full annular when the strongest reverse line is not a
-  multiple of speed and ≥ `full_annular_reverse_ratio` × the strongest forward line.
-  A stator in permanent contact (the disk resting on it) leaves almost no spectral trace;
-  only the near-clearance indicator, which needs `rub_clearance_um`, sees it.
+  below which the orbit is noise), found from the signals alone: partial when at least
+  `rub_min_indicators` of: harmonics ((2X² + 3X²)^½ / 1X ≥ `rub_harmonic_ratio` and ≥
+  `rub_line_snr` × the noise floor); reverse components (a reverse share of the line energy
+  ≥ `rub_reverse_fraction`, or beside a whirl/whip line a reverse line off −1X of ≥
+  `rub_reverse_subsync_ratio` × that line: the backward half of an orbit flattened on the
+  bar, or the contact's intermodulation 2·f_w − 1X); orbit flattening ≥ `rub_flattening`;
+  near a known clearance (≥ `rub_near_clearance_fraction` of the samples near
+  `rub_clearance_um`, when the operator knows the gap: extra evidence, never required). An
+  exact subharmonic (½X or ⅓X within `exact_order_tolerance` and ≥ `rub_subharmonic_ratio`
+  × 1X, or ≥ 2 stationary keyphasor dots) is listed as an indicator but never counts alone:
+  it is also an entrained whirl's signature. Full annular rub (dry whip), a finding of its
+  own (detail `full_annular`, ERROR): the strongest reverse line is not a multiple of
+  speed and ≥ `full_annular_reverse_ratio` × the strongest forward line.
 
 Levels while present: oil whirl WARN, oil whip ERROR, partial rub WARN, full annular rub
 ERROR. A window where a line counts but neither whirl nor whip explains it adds a note; the
@@ -60,80 +70,18 @@ from __future__ import annotations
 import inspect
 import math
 from collections import deque
-from dataclasses import dataclass, field, replace
-from typing import Any, Callable, Mapping, Protocol, runtime_checkable
+from dataclasses import dataclass, replace
+from typing import Any, Callable, Protocol, runtime_checkable
 
 from rotor_diagnostics.core.conditions import CONDITIONS, NORMAL, OIL_WHIP, OIL_WHIRL, RUB, UNKNOWN, \
     join_conditions
 from rotor_diagnostics.core.features import PlaneFeatures, WindowFeatures
 from rotor_diagnostics.core.levels import Level
+from rotor_diagnostics.core.rub_rules import rub_finding
+from rotor_diagnostics.core.verdict import Evidence, Finding, Verdict  # noqa: F401 (re-exported)
 from rotor_diagnostics.core.stream import STATIONS
 from rotor_diagnostics.core.validation import setting, validate_fields
 
-
-Evidence = Mapping[str, Any]
-
-
-@dataclass(frozen=True)
-class Finding:
-    """The judgement of one condition in one window.
-
-    Attributes:
-        condition: one of `CONDITIONS`.
-        present: whether the condition holds.
-        message: one line a person can read ("oil whip: 31.2 Hz locked at f_n …").
-        evidence: the numbers behind it (frequency_hz, ratio_to_1x, amplitude_um, speed_rpm,
-            window_revolutions, and the thresholds the rule applied).
-        level: the check's level while present (WARN alert, ERROR danger).
-        detail: refinement, e.g. "partial" / "full_annular" for rub.
-    """
-
-    condition: str
-    present: bool
-    message: str
-    evidence: Evidence = field(default_factory=dict)
-    level: Level = Level.WARN
-    detail: str = ""
-
-
-@dataclass(frozen=True)
-class Verdict:
-    """A classifier's answer for one window.
-
-    Attributes:
-        findings: one Finding per judged condition.
-        unknown_reason: non-empty when no judgement is possible (no data, no keyphasor…).
-        evidence: window-level evidence (speed_rpm, window_revolutions…).
-        notes: remarks that do not change the condition (e.g. an unexplained line).
-    """
-
-    findings: tuple[Finding, ...] = ()
-    unknown_reason: str = ""
-    evidence: Evidence = field(default_factory=dict)
-    notes: tuple[str, ...] = ()
-
-    @classmethod
-    def unknown(cls, reason: str, evidence: Evidence | None = None) -> Verdict:
-        return cls(unknown_reason=reason, evidence=dict(evidence or {}))
-
-    @property
-    def present(self) -> tuple[str, ...]:
-        """Conditions present, in the fixed order of `CONDITIONS`."""
-        held = {f.condition for f in self.findings if f.present}
-        return tuple(c for c in CONDITIONS if c in held)
-
-    @property
-    def condition(self) -> str:
-        """`unknown`, `normal`, or the present conditions joined by `+`."""
-        if self.unknown_reason:
-            return UNKNOWN
-        return join_conditions(self.present)
-
-    def finding(self, condition: str) -> Finding | None:
-        for f in self.findings:
-            if f.condition == condition:
-                return f
-        return None
 
 
 @dataclass(frozen=True)
@@ -148,7 +96,7 @@ class RuleThresholds:
                                      0.0, 1e6)
     whirl_ratio_min: float = setting(0.38, "-", "lowest ratio to 1X called oil whirl",
                                      0.05, 0.95)
-    whirl_ratio_max: float = setting(0.5, "-", "highest ratio to 1X called oil whirl",
+    whirl_ratio_max: float = setting(0.51, "-", "highest ratio to 1X called oil whirl",
                                      "whirl_ratio_min", 0.95)
     whip_max_ratio: float = setting(0.48, "-", "highest ratio to 1X of a line fixed in Hz "
                                     "called oil whip when f_n is unknown", 0.05, 0.95)
@@ -169,21 +117,28 @@ class RuleThresholds:
                                             "rub", choices=STATIONS)
     rub_min_1x_um: float = setting(1.0, "µm 0-pk", "rub is judged only with 1X at least this",
                                    0.0, 1e4)
-    rub_harmonic_ratio: float = setting(0.1, "-", "(2X² + 3X²)^½ / 1X from which harmonics "
+    rub_harmonic_ratio: float = setting(0.08, "-", "(2X² + 3X²)^½ / 1X from which harmonics "
                                         "indicate rub", 0.0, 10.0, low_open=True)
     rub_subharmonic_ratio: float = setting(0.1, "-", "exact ½X or ⅓X over 1X from which it "
                                            "indicates rub", 0.0, 10.0, low_open=True)
     exact_order_tolerance: float = setting(0.002, "order", "how close to ½X / ⅓X a line is "
                                            "exact", 0.0, 0.1, low_open=True)
-    rub_reverse_fraction: float = setting(0.4, "-", "reverse energy fraction that indicates "
+    rub_reverse_fraction: float = setting(0.15, "-", "reverse fraction of the line energy that indicates "
                                           "rub", 0.0, 1.0, low_open=True)
+    rub_reverse_subsync_ratio: float = setting(0.03, "-", "strongest reverse line over a "
+                                               "forward sub-synchronous line that counts, from "
+                                               "which reverse components indicate rub", 0.0, 10.0,
+                                               low_open=True)
     rub_flattening: float = setting(0.06, "-", "orbit flattening that indicates rub", 0.0, 1.0,
                                     low_open=True)
     rub_near_clearance_fraction: float = setting(0.02, "-", "fraction of samples near "
                                                  "rub_clearance_um that alone means rub",
                                                  0.0, 1.0, low_open=True)
-    rub_min_indicators: int = setting(2, "-", "spectral/orbit rub indicators needed for "
-                                      "partial rub", 1, 4)
+    rub_min_indicators: int = setting(1, "-", "spectral/orbit rub indicators needed for "
+                                      "partial rub (an exact ½X/⅓X counts only beside another)",
+                                      1, 4)
+    rub_line_snr: float = setting(6.0, "-", "2X/3X harmonics indicate rub only from this times "
+                                  "the noise floor", 0.0, 1e6)
     full_annular_reverse_ratio: float = setting(1.0, "-", "reverse over forward line from "
                                                 "which rub is full annular", 0.0, 100.0,
                                                 low_open=True)
@@ -321,8 +276,8 @@ def classify_rules(features: WindowFeatures, context: ClassifierContext) -> Verd
     plane = features.monitored
     if plane is None:
         return Verdict.unknown(f"monitored plane {features.monitored_station}: probes not OK", base)
-    whirl, whip, note = _whirl_whip(features, plane, th)
-    rub = _rub(features, th)
+    rub = rub_finding(features, th)
+    whirl, whip, note = _whirl_whip(features, plane, th, rub.present)
     return Verdict(findings=(whirl, whip, rub), evidence=base, notes=(note,) if note else ())
 
 
@@ -332,8 +287,8 @@ _SUBSYNC_THRESHOLDS = ("subsync_min_um", "subsync_min_ratio_to_1x", "subsync_min
                        "trend_min_points", "trend_min_speed_span")
 
 
-def _whirl_whip(features: WindowFeatures, plane: PlaneFeatures,
-                th: RuleThresholds) -> tuple[Finding, Finding, str]:
+def _whirl_whip(features: WindowFeatures, plane: PlaneFeatures, th: RuleThresholds,
+                rub_present: bool = False) -> tuple[Finding, Finding, str]:
     nan = float("nan")
     f1x = features.running_speed_hz
     one_um = plane.harmonic(1).forward_um
@@ -389,7 +344,12 @@ def _whirl_whip(features: WindowFeatures, plane: PlaneFeatures,
         whip = near_fn and ((fast and half_past_fn) or fixed)
     else:
         whip = fixed and below_half
-    whirl = (not whip) and (not fixed) and (not locked_half) and \
+    # A whirl entrained by 1X runs at exactly ½X with two stationary keyphasor dots (the
+    # lightly loaded test_rig bearing whirls at 0.49-0.50X, larger than 1X): that alone is no
+    # rub. An exact ½X smaller than 1X beside other rub evidence is the rub's subharmonic.
+    rub_subharmonic = locked_half and rub_present and line.amplitude_um < one_um
+    evidence["rub_subharmonic"] = rub_subharmonic
+    whirl = (not whip) and (not fixed) and (not rub_subharmonic) and \
         th.whirl_ratio_min <= ratio <= th.whirl_ratio_max
     desc = (f"forward line {line.frequency_hz:.2f} Hz = {ratio:.3f}X, {line.amplitude_um:.3g} µm "
             f"(1X {one_um:.3g} µm) at {features.speed_rpm:.0f} r/min, trend {trend_word}")
@@ -405,107 +365,3 @@ def _whirl_whip(features: WindowFeatures, plane: PlaneFeatures,
         whirl_f = Finding(OIL_WHIRL, False, f"no whirl: {desc}", evidence, Level.WARN)
     note = "" if whip or whirl else f"unexplained forward sub-synchronous line: {desc}"
     return whirl_f, whip_f, note
-
-
-_RUB_THRESHOLDS = ("rub_min_1x_um", "rub_harmonic_ratio", "rub_subharmonic_ratio",
-                   "exact_order_tolerance", "rub_reverse_fraction", "rub_flattening",
-                   "rub_near_clearance_fraction", "rub_min_indicators", "full_annular_reverse_ratio")
-
-
-@dataclass
-class _RubCase:
-    station: str
-    indicators: list[str]
-    full_annular: bool
-    frequency_hz: float
-    ratio_to_1x: float
-    amplitude_um: float
-    values: dict[str, Any]
-
-    @property
-    def present(self) -> bool:
-        return self.full_annular or bool(self.values.get("sufficient"))
-
-
-def _rub_case(plane: PlaneFeatures, features: WindowFeatures, th: RuleThresholds) -> _RubCase:
-    f1x = features.running_speed_hz
-    one = plane.harmonic(1).total_um
-    floor = max(th.subsync_min_um, th.subsync_min_snr * plane.noise_floor_um)
-    indicators: list[str] = []
-    moving = one >= th.rub_min_1x_um
-    harm = [plane.harmonic(m).total_um for m in (2, 3)]
-    harmonic_ratio = math.hypot(*harm) / one if moving else 0.0
-    if harmonic_ratio >= th.rub_harmonic_ratio:
-        indicators.append("harmonics")
-    best_sub = None
-    for m in (0.5, 1.0 / 3.0):
-        fl = plane.fractional_line(m)
-        exact = abs(fl.peak_order - m) <= th.exact_order_tolerance
-        big = fl.peak_um >= max(th.rub_subharmonic_ratio * one, floor)
-        if exact and big and (best_sub is None or fl.peak_um > best_sub.peak_um):
-            best_sub = fl
-    dots = plane.orbit.keyphasor_dots
-    if moving and (best_sub is not None or dots >= 2):
-        indicators.append("subharmonic")
-    if moving and plane.reverse_energy_fraction >= th.rub_reverse_fraction:
-        indicators.append("reverse")
-    if moving and plane.orbit.flattening >= th.rub_flattening:
-        indicators.append("flattening")
-    near = plane.orbit.near_clearance_fraction
-    near_hit = near is not None and near >= th.rub_near_clearance_fraction
-    if near_hit:
-        indicators.append("near_clearance")
-    rev, fwd = plane.reverse_peak_hz, plane.forward_peak_hz
-    full = False
-    if rev is not None and rev.amplitude_um >= floor:
-        order = abs(rev.ratio_to_1x)
-        synchronous = abs(order - round(order)) <= 0.05 and round(order) >= 1
-        full = (not synchronous) and rev.amplitude_um >= th.full_annular_reverse_ratio * \
-            (fwd.amplitude_um if fwd is not None else 0.0)
-    if full and rev is not None:
-        freq, amp = rev.frequency_hz, rev.amplitude_um
-    elif best_sub is not None:
-        freq, amp = best_sub.peak_order * f1x, best_sub.peak_um
-    else:
-        m = 2 if harm[0] >= harm[1] else 3
-        freq, amp = m * f1x, harm[m - 2]
-    values = {
-        "harmonic_ratio": harmonic_ratio, "subharmonic_order": best_sub.order if best_sub else float("nan"),
-        "keyphasor_dots": dots, "reverse_energy_fraction": plane.reverse_energy_fraction,
-        "flattening": plane.orbit.flattening,
-        "near_clearance_fraction": near if near is not None else float("nan"),
-        "half_x_um": plane.fractional_line(0.5).forward_um,
-        "three_halves_x_um": plane.fractional_line(1.5).forward_um,
-        "five_halves_x_um": plane.fractional_line(2.5).forward_um,
-        "third_x_um": plane.fractional_line(1.0 / 3.0).forward_um,
-        "reverse_forward_1x": plane.reverse_forward_1x,
-        "reverse_forward_2x": plane.reverse_forward_2x,
-        "sufficient": len([i for i in indicators if i != "near_clearance"]) >= th.rub_min_indicators
-        or near_hit,
-    }
-    return _RubCase(plane.station, indicators, full, freq, freq / f1x if f1x > 0 else float("nan"),
-                    amp, values)
-
-
-def _rub(features: WindowFeatures, th: RuleThresholds) -> Finding:
-    cases = [_rub_case(features.planes[s], features, th) for s in th.rub_stations if s in features.planes]
-    base = {"speed_rpm": features.speed_rpm, "window_revolutions": features.window_revolutions,
-            **th.as_evidence(_RUB_THRESHOLDS)}
-    if not cases:
-        return Finding(RUB, False, "rub not judged: no rub station with valid probes",
-                       {**base, "frequency_hz": float("nan"), "ratio_to_1x": float("nan"),
-                        "amplitude_um": float("nan")})
-    best = max(cases, key=lambda c: (c.present, c.full_annular, len(c.indicators), c.amplitude_um))
-    per_station = "; ".join(f"{c.station}: {','.join(c.indicators) or 'none'}" for c in cases)
-    evidence = {**base, "station": best.station, "frequency_hz": best.frequency_hz,
-                "ratio_to_1x": best.ratio_to_1x, "amplitude_um": best.amplitude_um,
-                "indicators": ",".join(best.indicators) or "none", "stations": per_station,
-                **{k: v for k, v in best.values.items() if k != "sufficient"}}
-    if best.full_annular:
-        return Finding(RUB, True, f"full annular rub at {best.station}: reverse whirl "
-                       f"{best.frequency_hz:.2f} Hz, {best.amplitude_um:.3g} µm dominates, not tied "
-                       "to speed", evidence, Level.ERROR, "full_annular")
-    if best.present:
-        return Finding(RUB, True, f"partial rub at {best.station}: {', '.join(best.indicators)}",
-                       evidence, Level.WARN, "partial")
-    return Finding(RUB, False, f"no rub ({per_station}; needs {th.rub_min_indicators})", evidence)

@@ -21,6 +21,7 @@ Conventions (all amplitudes in µm, see `spectrum` for the radius convention):
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass, field
 from typing import Mapping
@@ -46,6 +47,8 @@ class FeatureSettings:
         dot_tolerance: keyphasor dots coincide within this fraction of the orbit pk-pk.
         max_dot_positions: largest number of distinct stationary dots looked for.
         max_spectrum_points: the Hz spectrum is decimated to at most this many points.
+        line_snr: a bin counts as part of a line (reverse energy fraction) from this times
+            the order spectrum's noise floor (its median bin).
     """
 
     subsync_band: tuple[float, float] = (0.1, 0.9)
@@ -55,6 +58,7 @@ class FeatureSettings:
     dot_tolerance: float = 0.1
     max_dot_positions: int = 4
     max_spectrum_points: int = 4096
+    line_snr: float = 4.0
 
 
 @dataclass(frozen=True)
@@ -167,11 +171,20 @@ class PlaneFeatures:
 
 @dataclass(frozen=True)
 class SubsyncTrend:
-    """How the sub-synchronous line moved with speed over the recent history.
+    """How the current sub-synchronous line moved with speed (see `SubsyncHistory`).
 
-    `slope` is the least-squares d ln(f_sub) / d ln(speed): 1 when the line keeps a constant
-    ratio to speed (whirl, locked in orders), 0 when it keeps its frequency in Hz (whip,
-    locked at the natural frequency). It is NaN with fewer than 2 points or no speed change.
+    The trend belongs to one line: the newest run of sightings that is continuous in time
+    and frequency. A jump to another line (a whirl at 15 Hz, later a whip at 31 Hz) starts a
+    new trend, so two lines never read as one that "tracks speed".
+
+    `slope` is the least-squares d ln(f_sub) / d ln(speed) over the line's newest sightings
+    that span `fit_speed_span` of speed, within `fit_max_s` of the newest: 1 when the
+    line keeps a constant ratio to speed (whirl, locked in orders), 0 when it keeps its
+    frequency in Hz (whip, locked at the natural frequency). Fitting the newest stretch, not
+    the whole history, lets a whirl that turns into whip on a continuous run-up read as
+    fixed as soon as it has locked. NaN with fewer than 2 points or no speed change.
+    `points`, `speed_span` and the ranges describe the fitted stretch; `line_points` and
+    `line_start_s` the whole current line; `lines` counts the lines in the history.
     """
 
     points: int
@@ -183,6 +196,9 @@ class SubsyncTrend:
     frequency_max_hz: float
     ratio_min: float
     ratio_max: float
+    line_points: int = 0
+    line_start_s: float = float("nan")
+    lines: int = 0
 
     @staticmethod
     def empty() -> SubsyncTrend:
@@ -335,7 +351,10 @@ def plane_features(station: str, x_time_um: np.ndarray, y_time_um: np.ndarray,
     forward_peak = _line(spec_t, g * res_t, top, f1x, 1.0)
     reverse_peak = _line(spec_t, -top, -g * res_t, f1x, 1.0)
     one, two = harmonics[0], harmonics[1]
-    away = np.abs(spec_o.frequency) >= g * res_o
+    # Energy of the lines only (bins ≥ line_snr × the order spectrum's noise floor): probe
+    # noise is as much reverse as forward and would otherwise read as reverse whirl.
+    away = (np.abs(spec_o.frequency) >= g * res_o) & \
+        (spec_o.amplitude_um >= settings.line_snr * spec_o.noise_floor_um())
     total = spec_o.energy(away)
     reverse_fraction = spec_o.energy(away & (spec_o.frequency < 0.0)) / total if total > 0.0 else 0.0
     flat, flat_dir = flattening(tracked_x_um, tracked_y_um)
@@ -369,21 +388,37 @@ class _Sighting:
     time_s: float
     speed_rpm: float
     frequency_hz: float
+    line: int
 
 
 class SubsyncHistory:
-    """Sightings of the sub-synchronous line over the last `duration_s`, and their trend.
+    """Sightings of the sub-synchronous line over the last `duration_s`, followed per line.
 
     A window's line is recorded only if it stands clear of noise: amplitude ≥
-    `min_amplitude_um` and ≥ `min_snr` × the spectrum's noise floor.
+    `min_amplitude_um` and ≥ `min_snr` × the spectrum's noise floor. A sighting continues the
+    current line when it follows the previous one within `max_gap_s`, the speed moved by no
+    more than `max_jump` (|Δ ln n| ≤ max_jump: a step of speed loses the line's identity),
+    and its frequency by no more than the speed did plus `max_jump` (|Δ ln f| ≤ |Δ ln n| +
+    max_jump: a line that tracks speed on a run-up stays one line); otherwise it starts a
+    new line.
+    The trend (`trend`) is that of the current line only, fitted over its newest sightings
+    spanning `fit_speed_span` of speed and no older than `fit_max_s` before the newest: it
+    says how the line moves now. After that long at constant speed it is undetermined, and
+    the classifier judges the line by where it sits (f_n, ½X) instead.
     """
 
     def __init__(self, duration_s: float = 30.0, min_amplitude_um: float = 2.0,
-                 min_snr: float = 6.0) -> None:
+                 min_snr: float = 6.0, max_jump: float = 0.1, max_gap_s: float = 2.0,
+                 fit_speed_span: float = 0.06, fit_max_s: float = 5.0) -> None:
         self.duration_s = duration_s
         self.min_amplitude_um = min_amplitude_um
         self.min_snr = min_snr
+        self.max_jump = max_jump
+        self.max_gap_s = max_gap_s
+        self.fit_speed_span = fit_speed_span
+        self.fit_max_s = fit_max_s
         self._sightings: deque[_Sighting] = deque()
+        self._line = 0
 
     def clear(self) -> None:
         self._sightings.clear()
@@ -392,17 +427,41 @@ class SubsyncHistory:
             noise_floor_um: float) -> None:
         """Record a window's line (if it is clear of noise) and forget old sightings."""
         if line is not None and line.amplitude_um >= max(self.min_amplitude_um,
-                                                          self.min_snr * noise_floor_um):
-            self._sightings.append(_Sighting(time_s, speed_rpm, line.frequency_hz))
+                                                          self.min_snr * noise_floor_um) \
+                and line.frequency_hz > 0.0 and speed_rpm > 0.0:
+            if self._sightings and not self._continues(self._sightings[-1], time_s, speed_rpm,
+                                                       line.frequency_hz):
+                self._line += 1
+            self._sightings.append(_Sighting(time_s, speed_rpm, line.frequency_hz, self._line))
         while self._sightings and self._sightings[0].time_s < time_s - self.duration_s:
             self._sightings.popleft()
 
+    def _continues(self, last: _Sighting, time_s: float, speed_rpm: float, frequency_hz: float) -> bool:
+        if time_s - last.time_s > self.max_gap_s or time_s < last.time_s:
+            return False
+        moved = abs(math.log(frequency_hz / last.frequency_hz))
+        speed_moved = abs(math.log(speed_rpm / last.speed_rpm))
+        # a step of speed between two sightings loses the line's identity as well
+        return speed_moved <= self.max_jump and moved <= speed_moved + self.max_jump
+
     def trend(self) -> SubsyncTrend:
-        """Trend of the recorded sightings (see `SubsyncTrend`)."""
+        """Trend of the current line (see `SubsyncTrend`)."""
         if not self._sightings:
             return SubsyncTrend.empty()
-        speed = np.array([s.speed_rpm for s in self._sightings])
-        freq = np.array([s.frequency_hz for s in self._sightings])
+        current = self._sightings[-1].line
+        line = [s for s in self._sightings if s.line == current]
+        lines = len({s.line for s in self._sightings})
+        # newest sightings back until they span fit_speed_span of speed
+        fit = [line[-1]]
+        low = high = line[-1].speed_rpm
+        for s in reversed(line[:-1]):
+            if (high - low) / (0.5 * (high + low)) >= self.fit_speed_span or \
+                    s.time_s < line[-1].time_s - self.fit_max_s:
+                break
+            fit.append(s)
+            low, high = min(low, s.speed_rpm), max(high, s.speed_rpm)
+        speed = np.array([s.speed_rpm for s in fit])
+        freq = np.array([s.frequency_hz for s in fit])
         ratio = freq / (speed / 60.0)
         log_n, log_f = np.log(speed), np.log(freq)
         spread = float(np.sum((log_n - log_n.mean()) ** 2))
@@ -412,4 +471,5 @@ class SubsyncHistory:
                             speed_span=float(np.ptp(speed) / np.mean(speed)),
                             speed_min_rpm=float(speed.min()), speed_max_rpm=float(speed.max()),
                             frequency_min_hz=float(freq.min()), frequency_max_hz=float(freq.max()),
-                            ratio_min=float(ratio.min()), ratio_max=float(ratio.max()))
+                            ratio_min=float(ratio.min()), ratio_max=float(ratio.max()),
+                            line_points=len(line), line_start_s=float(line[0].time_s), lines=lines)

@@ -48,10 +48,13 @@ class DiagnosticsSettings:
     Units: s, Hz, r/min; µm for displacement (zero-to-peak radii, except the set-points
     `alert_um` / `danger_um`, which are peak-to-peak like the ISO zones).
 
-    `probe_range_um` defaults to 10 mm, beyond any motion the shipped rigs allow (bearing
-    clearance 1 mm, rub bar 2 mm), so by default it only catches broken data; set it to the
-    linear range of real probes. `first_natural_hz` None means: learn it from a run-up.
-    `rub_clearance_um` None means unknown (the near-clearance indicator is then off).
+    The defaults are the tuned values (the fault matrix's, config/fault_matrix.yaml): a node
+    started without a parameter file behaves as tuned; a rig's file overrides only what is
+    specific to that rig (f_n, rub stations). `probe_range_um` defaults to 2000 µm, the
+    linear range of a real proximity probe (2 mm); a probe beyond it is not OK.
+    `first_natural_hz` None means: learn it from a run-up. `rub_clearance_um` None means
+    unknown, as for an accidental rub: the rules find rub from the signals alone, and a known
+    clearance only adds the near-clearance indicator.
     """
 
     monitored_station: str = setting(
@@ -74,7 +77,7 @@ class DiagnosticsSettings:
                                              "behind the mark", 0.0, 2.0, parameter=False)
     keyphasor_timeout_s: float = setting(1.0, "s", "no keyphasor pulse (or no data) for longer "
                                          "than this, and the window, is STALE", 0.01, 60.0)
-    probe_range_um: float = setting(10_000.0, "µm", "linear range of the probes; beyond it a "
+    probe_range_um: float = setting(2000.0, "µm", "linear range of the probes (a proximity probe's 2 mm); beyond it a "
                                     "probe is not OK", 0.0, 1e5, low_open=True)
     flatline_std_um: float = setting(1e-3, "µm", "standard deviation below which a probe is "
                                      "flat-lined", 0.0, 100.0, parameter=False)
@@ -90,8 +93,9 @@ class DiagnosticsSettings:
     learn_first_natural: bool = setting(True, "-", "learn f_n from a run-up when "
                                         "first_natural_hz is 0")
     rub_clearance_um: float | None = setting(
-        None, "µm", "radial rotor-stator clearance at the disks; 0 = unknown (near-clearance "
-        "rub indicator off)", 0.0, 1e5, low_open=True)
+        None, "µm", "radial rotor-stator clearance at the disks if known (extra rub evidence: "
+        "the near-clearance indicator); 0 = unknown, rub from the signals alone", 0.0, 1e5,
+        low_open=True)
     alert_um: float | None = setting(None, "µm pk-pk", "Alert set-point of peak-to-peak "
                                      "displacement (with danger_um); 0 = ISO 7919-3 zones",
                                      0.0, 1e5, low_open=True)
@@ -104,6 +108,19 @@ class DiagnosticsSettings:
                                "trend is judged", 1.0, 3600.0)
     history_min_amplitude_um: float = setting(2.0, "µm", "smallest line kept in the trend "
                                               "history", 0.0, 1e4, parameter=False)
+    line_max_jump: float = setting(0.1, "-", "a sighting whose speed moved (|Δ ln n|) by more "
+                                   "than this, or whose |Δ ln f| exceeds |Δ ln n| by more, starts "
+                                   "a new sub-synchronous line",
+                                   0.0, 2.0, low_open=True, parameter=False)
+    line_max_gap_s: float = setting(2.0, "s", "a sighting later than this after the previous "
+                                    "one starts a new sub-synchronous line", 0.0, 3600.0,
+                                    low_open=True, parameter=False)
+    trend_fit_speed_span: float = setting(0.06, "-", "relative speed span of the newest "
+                                          "sightings of a line its trend is fitted on", 0.0,
+                                          10.0, low_open=True, parameter=False)
+    trend_fit_s: float = setting(5.0, "s", "the trend is fitted on sightings no older than "
+                                 "this before the newest", 0.0, 3600.0, low_open=True,
+                                 parameter=False)
     spectrum_max_hz: float = setting(1000.0, "Hz", "published spectrum covers "
                                      "-spectrum_max_hz..+spectrum_max_hz", 1.0, 1e5)
     max_spectrum_points: int = setting(4096, "-", "most bins of the published spectrum",
@@ -225,7 +242,9 @@ class DiagnosticsPipeline:
         self.classifier: Classifier = RuleClassifier(s.rules) if classifier is None \
             else as_classifier(classifier, s.rules)
         self._debouncer = Debouncer(s.debounce_windows)
-        self._history = SubsyncHistory(s.history_s, s.history_min_amplitude_um, s.rules.subsync_min_snr)
+        self._history = SubsyncHistory(s.history_s, s.history_min_amplitude_um, s.rules.subsync_min_snr,
+                                       s.line_max_jump, s.line_max_gap_s, s.trend_fit_speed_span,
+                                       s.trend_fit_s)
         self._learner = NaturalFrequencyLearner()
         self._features = s.feature_settings()
         self._last_emit: float | None = None

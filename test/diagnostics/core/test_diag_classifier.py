@@ -275,3 +275,73 @@ def test_rule_thresholds_validation_names_the_field():
     with pytest.raises(SettingsError, match="rub_min_indicators"):
         replace(RuleThresholds(), rub_min_indicators=0).validate()
     RuleThresholds().validate()
+
+
+# ---------------------------------------------------------------- per-line trends, rub from signals
+def _shifted(rig: SyntheticRig, duration_s: float, offset_s: float):
+    """The rig's blocks with their time moved by `offset_s` (a second stretch of one stream)."""
+    for block in rig.blocks(duration_s):
+        yield ProbeBlock(block.time_s + offset_s, block.displacement_um, block.keyphasor)
+
+
+def test_whip_reached_by_a_step_after_a_whirl_is_a_new_line_and_whip_within_the_latency():
+    """Whirl at 0.49X at 1800 r/min, then a step to 4000 r/min where a line sits at f_n = 31 Hz.
+
+    One regression over both (15 Hz at 1800, 31 Hz at 4000) reads slope ln(31/14.7) /
+    ln(4000/1800) ≈ 0.93, "tracks speed", and hid the whip for the whole history (30 s by
+    default). Followed per line, the 31 Hz line is a new one: whip within ~2 s of the step.
+    """
+    one = Component(order=1, forward_um=10.0)
+    whirl = SyntheticRig(planes=planes(disk_c=(one, Component(order=0.49, forward_um=20.0))),
+                         speed_points=((0.0, 1800.0),), noise_um=0.3, seed=1)
+    whip = SyntheticRig(planes=planes(disk_c=(one, Component(frequency_hz=31.0, forward_um=200.0))),
+                        speed_points=((0.0, 4000.0),), noise_um=0.3, seed=2)
+    pipeline = DiagnosticsPipeline(DiagnosticsSettings(first_natural_hz=31.0))   # history_s 30 s
+    assert pipeline.settings.history_s == 30.0
+    step_s = 15.0
+    out = [a for b in [*whirl.blocks(step_s), *_shifted(whip, 12.0, step_s)]
+           if (a := pipeline.process(b)) is not None]
+    before = [a.condition for a in out if 4.0 <= a.time_s < step_s]
+    assert before and set(before) == {"oil_whirl"}
+    whip_at = next(a.time_s for a in out if a.time_s > step_s and a.condition == "oil_whip")
+    assert whip_at - step_s <= 3.0, [(a.time_s, a.condition) for a in out if a.time_s > step_s]
+    assert {a.condition for a in out if a.time_s >= whip_at} == {"oil_whip"}
+    trend = out[-1].features.subsync_trend
+    assert trend.lines == 2 and trend.line_start_s > step_s
+
+
+def test_an_exact_half_x_whirl_is_whirl_and_no_rub():
+    """A whirl entrained at exactly ½X (two stationary keyphasor dots, as on test_rig) is oil
+    whirl; the exact ½X alone is not taken for a rub subharmonic."""
+    out = run(planes(disk_c=(Component(order=1, forward_um=10.0), Component(order=0.5, forward_um=20.0))),
+              ((0.0, 2000.0),), 8.0, DiagnosticsSettings(first_natural_hz=31.0))
+    assert set(settled(out)) == {"oil_whirl"}
+    rub = out[-1].verdict.finding("rub")
+    assert "subharmonic" in rub.evidence["indicators"] and not rub.present
+
+
+def test_partial_rub_from_the_signals_alone_without_a_clearance():
+    """A bar touching the bottom of the orbit: reverse 1X and 2X/3X beside forward 1X, no
+    clearance configured: partial rub from the reverse components and harmonics."""
+    touching = (Component(order=1, forward_um=10.0, reverse_um=5.0), Component(order=2, forward_um=1.5),
+                Component(order=3, forward_um=0.6, reverse_um=0.4))
+    out = run(planes(disk_c=touching), ((0.0, 2000.0),), 6.0,
+              DiagnosticsSettings(rules=RuleThresholds(rub_stations=("disk_c",))))
+    assert out[-1].features.rub_clearance_um is None
+    assert set(settled(out)) == {"rub"}
+    rub = out[-1].verdict.finding("rub")
+    assert rub.detail == "partial" and {"reverse", "harmonics"} <= set(rub.evidence["indicators"].split(","))
+    free = run(planes(disk_c=(Component(order=1, forward_um=10.0, reverse_um=0.5),)), ((0.0, 2000.0),), 6.0,
+               DiagnosticsSettings(rules=RuleThresholds(rub_stations=("disk_c",))))
+    assert set(settled(free)) == {"normal"}
+
+
+def test_node_defaults_are_the_tuned_values():
+    """`diagnostics` with no parameter file behaves as tuned: the shipped file sets only what
+    is specific to test_rig (f_n and the rub station), nothing the matrix tuned."""
+    import yaml
+    from support.paths import DIAGNOSTICS_PARAMS
+    shipped = yaml.safe_load(DIAGNOSTICS_PARAMS.read_text())["/**/rotor_diagnostics"]["ros__parameters"]
+    assert set(shipped) == {"first_natural_hz", "rules"}
+    assert set(shipped["rules"]) == {"rub_stations"}
+    assert DiagnosticsSettings().probe_range_um == 2000.0      # a proximity probe's linear range

@@ -178,7 +178,8 @@ def test_fraction_of_samples_near_the_rub_clearance():
 
 def test_subsync_history_slope_tells_constant_ratio_from_constant_hz():
     speeds = np.linspace(3600.0, 4400.0, 12)
-    whirl, whip = SubsyncHistory(60.0), SubsyncHistory(60.0)
+    # the whole line fitted (fit_speed_span and fit_max_s beyond its span)
+    whirl, whip = (SubsyncHistory(60.0, fit_speed_span=1.0, fit_max_s=60.0) for _ in range(2))
     for i, n in enumerate(speeds):
         whirl.add(0.5 * i, n, SpectralLine(0.45 * n / 60, 0.45, 20.0), 0.01)
         whip.add(0.5 * i, n, SpectralLine(31.0, 31.0 / (n / 60), 20.0), 0.01)
@@ -196,3 +197,47 @@ def test_subsync_history_ignores_weak_lines_and_forgets_old_ones():
     h.add(2.0, 3600.0, SpectralLine(27.0, 0.45, 5.0), 0.1)
     h.add(20.0, 3700.0, SpectralLine(27.7, 0.45, 5.0), 0.1)
     assert h.trend().points == 1 and h.trend().speed_min_rpm == 3700.0
+
+
+def test_subsync_history_follows_each_line_a_jump_starts_a_new_trend():
+    """A whirl tracking speed 1600→2400 r/min (0.49X), then after a step a line fixed at
+    31 Hz at 4000 r/min: two lines; the trend is the second's only, never "tracks speed"."""
+    h = SubsyncHistory(60.0)
+    for i, n in enumerate(np.linspace(1600.0, 2400.0, 17)):
+        h.add(0.5 * i, n, SpectralLine(0.49 * n / 60, 0.49, 20.0), 0.01)
+    assert h.trend().lines == 1 and h.trend().slope == pytest.approx(1.0, abs=1e-9)
+    for i in range(6):                         # 3 s later, at 4000 r/min
+        n = 3950.0 + 10.0 * i
+        h.add(11.0 + 0.5 * i, n, SpectralLine(31.0, 31.0 / (n / 60), 200.0), 0.01)
+    t = h.trend()
+    assert t.lines == 2 and t.line_points == 6 and t.line_start_s == 11.0
+    assert t.frequency_min_hz == t.frequency_max_hz == 31.0
+    assert abs(t.slope) < 1e-9
+
+
+def test_subsync_history_frequency_jump_at_constant_gap_starts_a_new_line():
+    h = SubsyncHistory(60.0, max_jump=0.08)
+    h.add(0.0, 3000.0, SpectralLine(24.5, 0.49, 20.0), 0.01)
+    h.add(0.5, 3000.0, SpectralLine(25.0, 0.5, 20.0), 0.01)    # 2 %: the same line
+    assert h.trend().lines == 1
+    h.add(1.0, 3000.0, SpectralLine(20.0, 0.4, 20.0), 0.01)    # 22 %: another line
+    assert h.trend().lines == 2 and h.trend().line_points == 1
+
+
+def test_subsync_history_whirl_turning_into_whip_on_a_run_up_reads_fixed_once_locked():
+    """Continuous run-up 3000→4400 r/min at 100 r/min/s, a line at 0.49X until it locks at
+    31 Hz (at 3796 r/min): one line throughout, whose trend is fixed in Hz within ~2 s of the
+    lock (the newest sightings spanning 6 % of speed), tracking before it."""
+    h = SubsyncHistory(60.0)
+    lock_rpm = 31.0 * 60 / 0.49
+    slopes = []
+    for i in range(29):
+        t, n = 0.5 * i, 3000.0 + 50.0 * i
+        f = min(0.49 * n / 60, 31.0)
+        h.add(t, n, SpectralLine(f, f / (n / 60), 100.0), 0.01)
+        slopes.append((n, h.trend().slope))
+    assert h.trend().lines == 1
+    before = [s for n, s in slopes if 3300.0 <= n < lock_rpm]
+    assert before and min(before) == pytest.approx(1.0, abs=1e-6)
+    locked = [s for n, s in slopes if n >= lock_rpm + 250.0]     # 2.5 s after the lock
+    assert locked and max(abs(s) for s in locked) < 0.05
