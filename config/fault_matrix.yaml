@@ -1,4 +1,5 @@
-# The fault matrix the package's classifier is scored on (`evaluate`, docs/evaluate.md).
+# The fault matrix the package's classifier is scored on (`evaluate`, docs/evaluate.md): the
+# TUNING matrix, on which the shipped rules' thresholds were chosen.
 #
 # Every scenario runs offline through RigSimulator (the core the rig_sim node drives) and a
 # DiagnosticsPipeline; its truth comes from the simulator (contact state for rub, the
@@ -13,39 +14,32 @@
 # (parameter stepped through values: first_at_s, every_s), end_s, diagnostics
 # (DiagnosticsSettings overrides for this scenario).
 #
-# Rub bar on test_rig: the shipped 2 mm "retracted" gap is NOT out of reach: oil whip at
-# 4000 r/min grows to 2.3 mm at disk 2 and whirl above ~3400 r/min to 2.1 mm, so they run
-# around the bar in contact. Scenarios meant to be free of rub retract it to 10 mm.
-name: fault_matrix
-description: >-
-  Healthy runs at constant speed, run-ups and coast-downs through the first critical, oil
-  whirl, oil whip, light and heavy rub, whirl + rub, whip + rub, the paper's rub-bar
-  experiments, eccentricity and stator-stiffness sweeps, on test_rig and paper_rig at
-  0.5 and 3 um probe noise.
-# Windows whose end lies within this many shaft revolutions of a truth change (or of the
-# start of a run) are not scored: one analysis window (32 rev) to fill with the new
-# state, one more for the classifier's history.
-grace_revolutions: 64
-block_samples: 200      # 20 ms blocks at 10 kHz, as the rig_sim node publishes
-
+# The monitor is never told a rub gap (tell_rub_clearance: false on both rigs): rub is found
+# from the signals alone, as on a machine whose rub is accidental.
+#
+# test_rig (the Bently-type kit of issue 8): whirl from the linear threshold (~1690-1710
+# r/min) at 0.49-0.50X, entrained at exactly 1/2X at constant speed; whip locked near 31 Hz
+# from ~3800 r/min; disk 2 hangs 0.268 mm below the bearing centre line, so "tightening the
+# rub bar" (rub_clearance 0.266 mm) touches the bottom of its orbit. Whirl reaches ~0.4 mm
+# pk-pk at disk 2 and whip ~1.1 mm around that sag: scenarios meant to be free of rub
+# retract the bar to 10 mm.
 rigs:
   test_rig:
     config: test_rig.yaml
-    # Whip locks near 30 Hz (noise-free constant-speed runs, bar retracted: 30.2 Hz at
-    # 3800, 30.7 Hz at 4000, 31.5 Hz at 4400 r/min, while whirl runs at 0.484-0.492X up to
-    # 3700 r/min); transition band +-4 %: 1/2X between 28.8 and 31.2 Hz, i.e. 3456-3744
-    # r/min, is not scored as whirl or whip.
-    lock_hz: 30.0
+    # Lock measured from noise-free constant-speed runs of the new rig (journal line, bar
+    # retracted): whirl at 25.0 Hz = 0.50X at 3000 and 29.5 Hz = 0.49X at 3600 r/min; whip at
+    # 30.2 Hz at 3800, 30.7 Hz at 4000, 31.6 Hz at 4500 r/min. Transition band +-4 %: 1/2X
+    # between 29.3 and 31.7 Hz (3514-3806 r/min) is not scored as whirl or whip.
+    lock_hz: 30.5
     lock_band: 0.04
-    # Linear stability threshold (computed from the model, rotor_rig_sim.core.linear): ~2370 r/min.
-    subsync_min_fraction: 0.02   # 20 um forward sub-synchronous journal radius (C = 1 mm)
+    # Linear stability threshold computed from the model (`python -m rotor_rig_sim.core.linear
+    # config/test_rig.yaml`): ~1690 r/min, whirl at 0.49X.
+    subsync_min_fraction: 0.05   # 5 um forward sub-synchronous journal radius (C = 0.1 mm)
     rub_min_fraction: 0.01
-    # The operator tells the monitor the rub-bar gap: the one set at the start of a run,
-    # and the new one whenever a step moves the bar (as `ros2 param set rub_clearance_um`).
-    tell_rub_clearance: true
+    tell_rub_clearance: false    # rub from the signals alone
     diagnostics:
+      # only what is specific to test_rig, as config/diagnostics.yaml
       first_natural_hz: 31.0
-      history_s: 10.0                   # as config/diagnostics.yaml
       rules: {rub_stations: [disk_c]}   # the rub bar is at disk 2 only
   paper_rig:
     config: paper_rig.yaml
@@ -56,10 +50,9 @@ rigs:
     lock_band: 0.05
     subsync_min_fraction: 0.02   # 4 um (C = 0.2 mm)
     rub_min_fraction: 0.01
-    tell_rub_clearance: true
+    tell_rub_clearance: false    # rub from the signals alone
     diagnostics:
       first_natural_hz: 70.0
-      history_s: 10.0
       # The stator is at disk 2 only. Below ~1300 r/min 1X is under 3 um; with 3 um probe
       # noise the rub indicators (2X/3X ratio, reverse energy) are then noise, so rub is
       # judged from 5 um of 1X on.
@@ -69,57 +62,59 @@ scenarios:
   # ------------------------------------------------------------ test_rig, healthy
   - {name: tr_healthy_800, rig: test_rig, seed: 101, noise_um: [0.5, 3.0], healthy: true,
      start: {speed_rpm: 800}, end_s: 80}
-  - {name: tr_healthy_1100, rig: test_rig, seed: 108, noise_um: [0.5, 3.0], healthy: true,
-     start: {speed_rpm: 1100}, end_s: 60}
-  - {name: tr_healthy_1500, rig: test_rig, seed: 102, noise_um: [0.5, 3.0], healthy: true,
-     start: {speed_rpm: 1500}, end_s: 80}
-  - {name: tr_healthy_1950, rig: test_rig, seed: 103, noise_um: [0.5, 3.0], healthy: true,
-     description: "at the first critical (1X peak)", start: {speed_rpm: 1950}, end_s: 80}
-  - {name: tr_healthy_2250, rig: test_rig, seed: 104, noise_um: [0.5, 3.0], healthy: true,
-     description: "just below the whirl threshold", start: {speed_rpm: 2250}, end_s: 80}
-  - name: tr_runup_2300
+  - {name: tr_healthy_1200, rig: test_rig, seed: 108, noise_um: [0.5, 3.0], healthy: true,
+     start: {speed_rpm: 1200}, end_s: 60}
+  - {name: tr_healthy_1600, rig: test_rig, seed: 102, noise_um: [0.5, 3.0], healthy: true,
+     description: "just below the whirl threshold (~1700 r/min)", start: {speed_rpm: 1600}, end_s: 80}
+  - {name: tr_healthy_preload_2000, rig: test_rig, seed: 103, noise_um: [0.5, 3.0], healthy: true,
+     description: "at the first critical, whirl held off by a 1 N preload of the fluid bearing",
+     start: {speed_rpm: 2000, bearing_preload_n: 1.0}, end_s: 80}
+  - {name: tr_healthy_preload_2400, rig: test_rig, seed: 104, noise_um: [0.5, 3.0], healthy: true,
+     description: "above the unloaded threshold, the bearing preloaded (2 N: threshold ~2800 r/min)",
+     start: {speed_rpm: 2400, bearing_preload_n: 2.0}, end_s: 80}
+  - name: tr_runup_preload_2400
     rig: test_rig
     seed: 105
     noise_um: [0.5, 3.0]
     healthy: true
-    description: run-up from rest through the first critical to 2300 r/min
+    description: run-up from rest through the first critical to 2400 r/min, bearing preloaded (2 N)
     from_rest: true
-    start: {speed_rpm: 0}
-    steps: [{at_s: 0.0, set: {speed_rpm: 2300, speed_ramp_rpm_per_s: 100}}]
-    end_s: 45
-  - name: tr_coastdown_2300
+    start: {speed_rpm: 0, bearing_preload_n: 2.0}
+    steps: [{at_s: 0.0, set: {speed_rpm: 2400, speed_ramp_rpm_per_s: 100}}]
+    end_s: 40
+  - name: tr_coastdown_1600
     rig: test_rig
     seed: 106
     noise_um: [0.5, 3.0]
     healthy: true
-    description: >-
-      up from 1800 to 2300 r/min, then a coast-down through the first critical to 300 r/min
-      (a step start at 2300 r/min, so close to the whirl threshold, rings the barely damped
-      whirl mode for seconds)
-    start: {speed_rpm: 1800}
-    steps:
-      - {at_s: 0.0, set: {speed_rpm: 2300, speed_ramp_rpm_per_s: 100}}
-      - {at_s: 10.0, set: {speed_rpm: 300}}
-    end_s: 35
-  - name: tr_eccentricity_sweep_1950
+    description: coast-down from 1600 to 300 r/min
+    start: {speed_rpm: 1600}
+    steps: [{at_s: 5.0, set: {speed_rpm: 300, speed_ramp_rpm_per_s: 100}}]
+    end_s: 25
+  - name: tr_eccentricity_sweep_1600
     rig: test_rig
     seed: 107
     noise_um: [0.5, 3.0]
     healthy: true
-    description: unbalance of disk 2 stepped up at the critical, bar retracted
-    start: {speed_rpm: 1950, disk2_eccentricity: 0.05e-3}
-    sweep: {parameter: disk2_eccentricity, values: [0.1e-3, 0.2e-3, 0.3e-3], first_at_s: 15, every_s: 15}
+    description: unbalance of disk 2 stepped up below the threshold, bar retracted
+    start: {speed_rpm: 1600, disk2_eccentricity: 0.02e-3, rub_clearance: 10.0e-3}
+    sweep: {parameter: disk2_eccentricity, values: [0.05e-3, 0.1e-3, 0.15e-3], first_at_s: 15, every_s: 15}
     end_s: 60
 
   # ------------------------------------------------------------ test_rig, whirl and whip
-  - {name: tr_whirl_2700, rig: test_rig, seed: 111, noise_um: [0.5, 3.0],
-     start: {speed_rpm: 2700, rub_clearance: 10.0e-3}, end_s: 30}
-  - {name: tr_whirl_3300, rig: test_rig, seed: 112, noise_um: 0.5,
-     start: {speed_rpm: 3300, rub_clearance: 10.0e-3}, end_s: 30}
-  - {name: tr_whip_4200, rig: test_rig, seed: 113, noise_um: [0.5, 3.0],
-     start: {speed_rpm: 4200, rub_clearance: 10.0e-3}, end_s: 30}
-  - {name: tr_whip_4600, rig: test_rig, seed: 114, noise_um: 0.5,
-     start: {speed_rpm: 4600, rub_clearance: 10.0e-3}, end_s: 30}
+  - {name: tr_whirl_1800, rig: test_rig, seed: 111, noise_um: [0.5, 3.0],
+     description: "light whirl just above the threshold",
+     start: {speed_rpm: 1800, rub_clearance: 10.0e-3}, end_s: 30}
+  - {name: tr_whirl_2000, rig: test_rig, seed: 117, noise_um: [0.5, 3.0],
+     start: {speed_rpm: 2000, rub_clearance: 10.0e-3}, end_s: 30}
+  - {name: tr_whirl_2400, rig: test_rig, seed: 112, noise_um: [0.5, 3.0],
+     start: {speed_rpm: 2400, rub_clearance: 10.0e-3}, end_s: 30}
+  - {name: tr_whirl_3000, rig: test_rig, seed: 118, noise_um: 0.5,
+     start: {speed_rpm: 3000, rub_clearance: 10.0e-3}, end_s: 30}
+  - {name: tr_whip_4000, rig: test_rig, seed: 113, noise_um: [0.5, 3.0],
+     start: {speed_rpm: 4000, rub_clearance: 10.0e-3}, end_s: 30}
+  - {name: tr_whip_4500, rig: test_rig, seed: 114, noise_um: 0.5,
+     start: {speed_rpm: 4500, rub_clearance: 10.0e-3}, end_s: 30}
   - name: tr_runup_4400
     rig: test_rig
     seed: 115
@@ -137,50 +132,63 @@ scenarios:
     start: {speed_rpm: 4400, rub_clearance: 10.0e-3}
     steps: [{at_s: 10.0, set: {speed_rpm: 1500, speed_ramp_rpm_per_s: 100}}]
     end_s: 45
+  - name: tr_whirl_then_whip_step
+    rig: test_rig
+    seed: 119
+    noise_um: [0.5, 3.0]
+    description: >-
+      whirl at 1800 r/min, then the speed stepped to 4000 r/min at 400 r/min/s: the whip
+      line near 31 Hz is a new line, not the whirl's that tracked speed
+    start: {speed_rpm: 1800, rub_clearance: 10.0e-3}
+    steps: [{at_s: 20.0, set: {speed_rpm: 4000, speed_ramp_rpm_per_s: 400}}]
+    end_s: 45
 
   # ------------------------------------------------------------ test_rig, rub
-  - {name: tr_heavy_rub_1500, rig: test_rig, seed: 121, noise_um: [0.5, 3.0],
-     description: "rub bar tightened (0.05 mm), permanent contact, below the whirl threshold",
-     start: {speed_rpm: 1500, rub_clearance: 0.05e-3}, end_s: 30}
-  - {name: tr_heavy_rub_2200, rig: test_rig, seed: 122, noise_um: 0.5,
-     start: {speed_rpm: 2200, rub_clearance: 0.05e-3}, end_s: 30}
+  - {name: tr_light_rub_1500, rig: test_rig, seed: 121, noise_um: [0.5, 3.0],
+     description: "rub bar tightened (0.266 mm), the bottom of disk 2's orbit touches",
+     start: {speed_rpm: 1500, rub_clearance: 0.266e-3}, end_s: 30}
+  - {name: tr_heavy_rub_1500, rig: test_rig, seed: 122, noise_um: [0.5, 3.0],
+     description: "bar pushed into the disk's sag (0.24 mm): permanent contact",
+     start: {speed_rpm: 1500, rub_clearance: 0.24e-3}, end_s: 30}
+  - {name: tr_heavy_rub_2000, rig: test_rig, seed: 120, noise_um: 0.5,
+     description: "bar at 0.24 mm at the critical: permanent contact, no whirl",
+     start: {speed_rpm: 2000, rub_clearance: 0.24e-3}, end_s: 30}
   - name: tr_rub_onset_1500
     rig: test_rig
     seed: 123
     noise_um: [0.5, 3.0]
-    description: healthy at 1500 r/min, the rub bar tightened from 2 mm to 0.05 mm at 15 s
+    description: healthy at 1500 r/min, the rub bar tightened from 2 mm to 0.266 mm at 15 s
     start: {speed_rpm: 1500, rub_clearance: 2.0e-3}
-    steps: [{at_s: 15.0, set: {rub_clearance: 0.05e-3}}]
+    steps: [{at_s: 15.0, set: {rub_clearance: 0.266e-3}}]
     end_s: 35
   - name: tr_eccentricity_sweep_rub
     rig: test_rig
     seed: 124
     noise_um: 0.5
     description: >-
-      bar at 0.25 mm, unbalance of disk 2 stepped up at the critical until the disk touches
-      it once per turn (0.5 mm; at 0.3 mm the orbit comes within 5 % of the bar without
-      touching, where the rules' near-clearance indicator already reports rub)
-    start: {speed_rpm: 1950, rub_clearance: 0.25e-3, disk2_eccentricity: 0.05e-3}
-    sweep: {parameter: disk2_eccentricity, values: [0.1e-3, 0.2e-3, 0.5e-3], first_at_s: 12, every_s: 12}
+      bar at 0.285 mm at 1600 r/min, unbalance of disk 2 stepped up until the disk's orbit
+      reaches the bar once per turn
+    start: {speed_rpm: 1600, rub_clearance: 0.285e-3, disk2_eccentricity: 0.02e-3}
+    sweep: {parameter: disk2_eccentricity, values: [0.05e-3, 0.1e-3, 0.2e-3], first_at_s: 12, every_s: 12}
     end_s: 48
-  - {name: tr_whirl_light_rub_2800, rig: test_rig, seed: 125, noise_um: [0.5, 3.0],
-     description: "whirl with the bar at the edge of its orbit (intermittent contact)",
-     start: {speed_rpm: 2800, rub_clearance: 1.3e-3}, end_s: 30}
-  - {name: tr_whirl_rub_3000, rig: test_rig, seed: 126, noise_um: 0.5,
-     description: "whirl running around the bar at 1.0 mm",
-     start: {speed_rpm: 3000, rub_clearance: 1.0e-3}, end_s: 30}
-  - {name: tr_whip_light_rub_4200, rig: test_rig, seed: 127, noise_um: 0.5,
-     description: "whip with the bar at 2.9 mm (its orbit grows to reach it)",
-     start: {speed_rpm: 4200, rub_clearance: 2.9e-3}, end_s: 30}
+  - {name: tr_whirl_light_rub_2400, rig: test_rig, seed: 125, noise_um: [0.5, 3.0],
+     description: "whirl with the bar at the edge of its orbit (0.35 mm, intermittent contact)",
+     start: {speed_rpm: 2400, rub_clearance: 0.35e-3}, end_s: 30}
+  - {name: tr_whirl_rub_2200, rig: test_rig, seed: 126, noise_um: 0.5,
+     description: "whirl running into the bar at 0.33 mm",
+     start: {speed_rpm: 2200, rub_clearance: 0.33e-3}, end_s: 30}
   - {name: tr_whip_rub_4000, rig: test_rig, seed: 128, noise_um: [0.5, 3.0],
-     description: "whip at 4000 r/min with the bar at the shipped 2 mm",
-     start: {speed_rpm: 4000, rub_clearance: 2.0e-3}, end_s: 30}
+     description: "whip at 4000 r/min with the bar tightened (0.266 mm): the whip stays, smaller",
+     start: {speed_rpm: 4000, rub_clearance: 0.266e-3}, end_s: 30}
+  - {name: tr_whip_light_rub_4400, rig: test_rig, seed: 127, noise_um: 0.5,
+     description: "whip at 4400 r/min with the bar at 0.4 mm",
+     start: {speed_rpm: 4400, rub_clearance: 0.4e-3}, end_s: 30}
   - name: tr_stator_stiffness_sweep
     rig: test_rig
     seed: 129
     noise_um: 0.5
-    description: whirl at 2800 r/min with the bar at 1.2 mm, stator stiffness stepped up
-    start: {speed_rpm: 2800, rub_clearance: 1.2e-3, stator_stiffness: 3.0e4}
+    description: whip at 4000 r/min with the bar at 0.266 mm, bar stiffness stepped up
+    start: {speed_rpm: 4000, rub_clearance: 0.266e-3, stator_stiffness: 3.0e4}
     sweep: {parameter: stator_stiffness, values: [1.0e5, 3.0e5, 1.0e6], first_at_s: 12, every_s: 12}
     end_s: 48
 

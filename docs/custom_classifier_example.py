@@ -1,7 +1,7 @@
 """A user classifier in a dozen rules, scored with `evaluate`.
 
     evaluate --classifier docs/custom_classifier_example.py:classify
-    evaluate --classifier docs/custom_classifier_example.py:classify --only tr_whirl_2700 pr_whip_9500
+    evaluate --classifier docs/custom_classifier_example.py:classify --only tr_whirl_2000 pr_whip_9500
 
 `classify(features, context)` receives one analysis window's `WindowFeatures` (see
 `rotor_diagnostics.core.features`) and a `ClassifierContext` (`context.thresholds`: the
@@ -20,7 +20,7 @@ from rotor_diagnostics.core.levels import Level
 
 LINE_MIN_UM = 5.0            # a sub-synchronous line smaller than this is ignored
 LINE_MIN_SNR = 10.0          # ... or closer than this to the noise floor
-WHIRL_RATIO = (0.40, 0.50)   # oil whirl runs just below 1/2X
+WHIRL_RATIO = (0.40, 0.51)   # oil whirl runs just below 1/2X, or entrained at exactly 1/2X
 WHIP_FN_TOLERANCE = 0.15     # whip sits within 15 % of the first natural frequency ...
 WHIP_HALF_X_MARGIN = 1.05    # ... once 1/2X has passed it by 5 %
 NEAR_CLEARANCE = 0.02        # fraction of samples at the known rub clearance

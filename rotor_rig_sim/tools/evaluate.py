@@ -26,7 +26,7 @@ message, evidence)` per condition it judges (`oil_whirl`, `oil_whip`, `rub`). Th
 debounces every classifier's verdicts the same way. `docs/custom_classifier_example.py`
 is a complete example::
 
-    evaluate --classifier docs/custom_classifier_example.py:classify --only tr_whirl_2700
+    evaluate --classifier docs/custom_classifier_example.py:classify --only tr_whirl_2000
 """
 
 from __future__ import annotations

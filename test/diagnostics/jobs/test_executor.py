@@ -165,7 +165,7 @@ def test_a_worker_killed_mid_sweep_does_not_change_the_result(cluster: Cluster, 
 
 
 def test_the_same_evaluation_on_the_cluster_is_identical(cluster: Cluster) -> None:
-    matrix = load_matrix().select(["tr_whirl_2700@0.5um", "tr_healthy_1500@0.5um"])
+    matrix = load_matrix().select(["tr_whirl_2000@0.5um", "tr_healthy_1600@0.5um"])
     local = run_matrix(matrix, jobs=1).to_dict()
     remote = run_matrix(matrix, scheduler=cluster.address).to_dict()
     for report in (local, remote):

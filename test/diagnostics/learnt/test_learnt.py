@@ -80,6 +80,6 @@ def test_it_scores_through_evaluate_like_any_classifier(tmp_path, monkeypatch, c
     joblib.dump(train(_rows()), path)
     monkeypatch.setenv(learnt_model.MODEL_ENV, str(path))
     spec = "rotor_diagnostics.learnt.model:LearntClassifier"
-    evaluate.main(["--only", "tr_whirl_2700@0.5um", "--jobs", "1", "--classifier", spec])
+    evaluate.main(["--only", "tr_whirl_2000@0.5um", "--jobs", "1", "--classifier", spec])
     out = capsys.readouterr().out
     assert f"classifier {spec}" in out and "confusion matrix" in out and "oil_whirl" in out

@@ -12,7 +12,7 @@ from rotor_rig_sim.tools.matrix import load_matrix, run_scenario
 
 pytestmark = pytest.mark.slow
 
-SCENARIO = "tr_whirl_2700@0.5um"
+SCENARIO = "tr_whirl_2000@0.5um"
 
 
 @pytest.fixture(scope="module")

@@ -30,7 +30,7 @@ def always_normal(features, context) -> Verdict:
 def tiny_matrix(*scenarios: dict, grace: float = 64.0) -> FaultMatrix:
     return matrix_from_dict({
         "name": "tiny", "grace_revolutions": grace,
-        "rigs": {"test_rig": {"config": "test_rig.yaml", "lock_hz": 30.0,
+        "rigs": {"test_rig": {"config": "test_rig.yaml", "lock_hz": 30.5,
                               "diagnostics": {"first_natural_hz": 31.0}}},
         "scenarios": list(scenarios)})
 
@@ -67,16 +67,18 @@ def test_rub_truth_is_the_simulators_contact_state():
     assert all(w.reported == "normal" for w in windows)   # the classifier said nothing
 
 
-def test_a_told_rub_clearance_follows_the_bar_and_lets_the_rules_see_permanent_contact():
-    """Tightened mid-run, the disk rests on the bar: no spectral trace, so the rules see the
-    rub only when the monitor is told the new gap (as `ros2 param set` tells the node)."""
+def test_rub_is_found_from_the_signals_whether_or_not_the_monitor_is_told_the_gap():
+    """The bar tightened mid-run (0.266 mm: it touches the bottom of disk 2's orbit): the rules
+    find the rub from the signals alone (harmonics, reverse components); a gap told to the
+    monitor (as `ros2 param set rub_clearance_um` would) adds evidence and changes nothing
+    here. Before issue 10 a bar in contact was seen only when the gap was told."""
     scenario = {"name": "tighten", "rig": "test_rig", "seed": 6, "noise_um": 0.5,
                 "start": {"speed_rpm": 1500, "rub_clearance": 2.0e-3},
-                "steps": [{"at_s": 4.0, "set": {"rub_clearance": 0.05e-3}}], "end_s": 10.0}
+                "steps": [{"at_s": 4.0, "set": {"rub_clearance": 0.266e-3}}], "end_s": 10.0}
     reported = {}
     for tell in (False, True):
         matrix = matrix_from_dict({
-            "rigs": {"test_rig": {"config": "test_rig.yaml", "lock_hz": 30.0, "tell_rub_clearance": tell,
+            "rigs": {"test_rig": {"config": "test_rig.yaml", "lock_hz": 30.5, "tell_rub_clearance": tell,
                                   "diagnostics": {"first_natural_hz": 31.0,
                                                   "rules": {"rub_stations": ["disk_c"]}}}},
             "scenarios": [scenario]})
@@ -84,9 +86,8 @@ def test_a_told_rub_clearance_follows_the_bar_and_lets_the_rules_see_permanent_c
         late = [w for w in run.windows if w.has_features and w.window_start_s > 5.0]
         assert late and all(w.truth == "rub" for w in late)
         assert all(w.reported == "normal" for w in run.windows if w.time_s < 4.0)
-        reported[tell] = {w.reported for w in late}
-    assert reported[True] == {"rub"}
-    assert reported[False] == {"normal"}
+        reported[tell] = {w.reported for w in late[3:]}    # after the debounce
+    assert reported[True] == reported[False] == {"rub"}
 
 
 def test_whirl_truth_appears_above_the_linear_threshold_and_not_below():
@@ -105,9 +106,10 @@ def test_whirl_truth_appears_above_the_linear_threshold_and_not_below():
     assert above_truth[-1] == "oil_whirl"
     assert above_truth.count("oil_whirl") >= len(above_truth) // 2
     assert "oil_whip" not in above_truth
-    # the whirl truth is a large forward line at about half the running speed
+    # the whirl truth is a large forward line at about half the running speed (test_rig's
+    # lightly loaded bearing whirls at 0.49X and is entrained at exactly 1/2X at constant speed)
     last = runs["above"].windows[-1]
-    assert 0.45 < last.subsync_hz / (above / 60.0) < 0.5
+    assert 0.45 < last.subsync_hz / (above / 60.0) <= 0.505
     assert last.subsync_ratio > 0.1
 
 
@@ -117,7 +119,7 @@ def test_whip_truth_once_half_x_has_passed_the_lock_and_truth_ignores_probe_nois
     quiet, noisy = (run_scenario(matrix, s, always_normal) for s in matrix.scenarios)
     truth = [w.truth for w in quiet.windows if w.has_features]
     assert truth[-1] == "oil_whip" and "oil_whirl" not in truth
-    # The line sits near the lock (30-31 Hz), well below 1/2X (35.8 Hz).
+    # The line sits near the lock (31-32 Hz), well below 1/2X (35.8 Hz).
     assert abs(quiet.windows[-1].subsync_hz - 31.0) < 2.0
     # Truth comes from the noise-free motion: the same at 0.5 and 3 µm of probe noise.
     assert [w.truth for w in noisy.windows] == [w.truth for w in quiet.windows]
@@ -340,9 +342,9 @@ def test_sweep_expands_into_stepped_changes_and_noise_lists_into_runs():
 # ------------------------------------------------------------------------- CLI
 def test_cli_on_one_scenario_prints_scores_and_writes_the_report(tmp_path, capsys):
     report = tmp_path / "whirl.json"
-    code = evaluate_cli.main(["--only", "tr_whirl_2700@0.5um", "--jobs", "1", "--report", str(report)])
+    code = evaluate_cli.main(["--only", "tr_whirl_2000@0.5um", "--jobs", "1", "--report", str(report)])
     out = capsys.readouterr()
-    assert "1/1 scenarios" in out.err and "tr_whirl_2700@0.5um" in out.err   # progress line
+    assert "1/1 scenarios" in out.err and "tr_whirl_2000@0.5um" in out.err   # progress line
     assert "confusion matrix" in out.out and "oil_whirl" in out.out
     # no healthy run in the subset: the false-alarm target cannot pass, the others do
     assert code == 1
@@ -350,7 +352,7 @@ def test_cli_on_one_scenario_prints_scores_and_writes_the_report(tmp_path, capsy
     assert "PASS  macro recall" in out.out and "PASS  median detection latency" in out.out
     data = json.loads(report.read_text())
     assert data["classes"]["oil_whirl"]["recall"] >= 0.95
-    assert data["scenarios"][0]["name"] == "tr_whirl_2700@0.5um"
+    assert data["scenarios"][0]["name"] == "tr_whirl_2000@0.5um"
 
 
 def test_cli_returns_zero_when_all_targets_pass(monkeypatch, capsys):
@@ -365,7 +367,7 @@ def test_cli_returns_zero_when_all_targets_pass(monkeypatch, capsys):
 @pytest.mark.slow
 def test_cli_scores_a_user_classifier_file_in_parallel_workers(tmp_path, capsys):
     report = tmp_path / "user.json"
-    code = evaluate_cli.main(["--only", "tr_whirl_2700@0.5um", "pr_whip_9500@0.5um", "--jobs", "2",
+    code = evaluate_cli.main(["--only", "tr_whirl_2000@0.5um", "pr_whip_9500@0.5um", "--jobs", "2",
                               "--classifier", f"{EXAMPLE}:classify", "--report", str(report)])
     out = capsys.readouterr().out
     assert code == 1 and "custom_classifier_example.py:classify" in out
@@ -377,8 +379,8 @@ def test_cli_scores_a_user_classifier_file_in_parallel_workers(tmp_path, capsys)
 
 def test_cli_module_path_classifier_class_scores_like_the_default(tmp_path, capsys):
     default, by_class = tmp_path / "default.json", tmp_path / "class.json"
-    evaluate_cli.main(["--only", "tr_heavy_rub_2200", "--jobs", "1", "--report", str(default)])
-    evaluate_cli.main(["--only", "tr_heavy_rub_2200", "--jobs", "1", "--report", str(by_class),
+    evaluate_cli.main(["--only", "tr_heavy_rub_2000", "--jobs", "1", "--report", str(default)])
+    evaluate_cli.main(["--only", "tr_heavy_rub_2000", "--jobs", "1", "--report", str(by_class),
                        "--classifier", "rotor_diagnostics.core.classifier:RuleClassifier"])
     a, b = (json.loads(p.read_text()) for p in (default, by_class))
     assert a["confusion"] == b["confusion"] and a["onsets"] == b["onsets"]
@@ -410,10 +412,10 @@ def test_a_classifier_that_raises_is_reported_with_its_scenario(tmp_path, capsys
     bad = tmp_path / "bad.py"
     bad.write_text("def classify(features, context):\n    raise RuntimeError('broken rule')\n")
     with pytest.raises(SystemExit) as exc:
-        evaluate_cli.main(["--only", "tr_healthy_1500@0.5um", "--jobs", "1", "--classifier", f"{bad}:classify"])
+        evaluate_cli.main(["--only", "tr_healthy_1600@0.5um", "--jobs", "1", "--classifier", f"{bad}:classify"])
     assert exc.value.code == 2
     err = capsys.readouterr().err
-    assert "tr_healthy_1500@0.5um" in err and "broken rule" in err
+    assert "tr_healthy_1600@0.5um" in err and "broken rule" in err
 
 
 def test_bad_matrix_file_exits_2(tmp_path, capsys):
