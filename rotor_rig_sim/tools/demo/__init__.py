@@ -3,12 +3,13 @@
 Starts the two nodes as their own processes, as `ros2 run` would (the venv's `rig_sim` and
 `diagnostics` scripts with `--ros-args --params-file config/rig_sim.yaml` and
 `config/diagnostics.yaml`, plus a few overrides), on a private DDS domain (random
-ROS_DOMAIN_ID, localhost discovery only). It then plays the paper's experiments through the
-standard SetParameters services: run up through the first critical, light oil whirl at
-2600 r/min, tighten the rub bar (the whirl goes), release it and run up to 4000 r/min (oil
-whip), tighten it again (the whip stays). As an operator would, it also tells the monitor
-the rub-bar gap it set (`rub_clearance_um`; without it a bar in permanent contact leaves
-no spectral trace, see rotor_diagnostics.core.classifier).
+ROS_DOMAIN_ID, localhost discovery only). It then plays the paper's experiments on
+config/test_rig.yaml at the paper's own speeds through the standard SetParameters services:
+run up through the first critical with the fluid bearing preloaded (whirl held off), release
+the preload for a light oil whirl at 1800 r/min, a medium whirl at 2000 r/min, tighten the
+rub bar (the whirl goes), release it and run up to 4000 r/min (oil whip near 31 Hz), tighten
+it again (the whip stays, smaller). The monitor is never told the rub-bar gap: it finds the
+rub from the signals alone (harmonics, reverse components; rotor_diagnostics.core.classifier).
 
 While it runs it prints every change of `rotor/condition` with its evidence, and about
 once a second a live line: sim time, speed, the condition, the evidence from `/diagnostics`
@@ -21,8 +22,9 @@ condition the monitor held for `STABLE_S` without a break) against the ground tr
 - *rub* from the **simulator's state**: `rotor/rig_state` `rub_contact_fraction` averaged
   over the phase's second half, rub when at least `RUB_MIN_FRACTION` (as the fault matrix);
 - *whirl / whip* from the **phase's design** (`Phase.regime`): config/test_rig.yaml's
-  documented regimes (whirl ~0.48X from ~2400 to ~3600 r/min, whip at 30-31 Hz from
-  ~3800 r/min; the tightened bar removes the whirl, not the whip).
+  documented regimes (whirl at ~0.5X from the threshold ~1700 r/min, whip at 31-32 Hz from
+  ~3800 r/min; the preload holds the whirl off; the tightened bar removes the whirl, not the
+  whip).
 
 The live dashboard (`dashboard`, its URL printed at the start) serves the views of the
 story on http://127.0.0.1:5006/ while it runs (`--dashboard-port`, 0 = none).
@@ -30,11 +32,10 @@ story on http://127.0.0.1:5006/ while it runs (`--dashboard-port`, 0 = none).
 `--summary-json FILE` writes the same as JSON (phases, verdicts, truth, figures, the
 condition timeline, the nodes' exit codes).
 
-Timing: about 95 s of sim time; at the default real-time factor 3 (the rig paced; it holds
-3-4 on two busy cores) that is 35-40 s of wall time with the start-up. The whip phase is
-long (50 s) because the monitor judges the sub-synchronous line's trend over its
-`history_s` (30 s): while the run-up's speed-tracking sightings are in that history it
-calls the line at 4000 r/min whirl, and says whip only once they have aged out.
+Timing: about 86 s of sim time; at the default real-time factor 3 (the rig paced; it holds
+3-4 on two busy cores) that is 30-40 s of wall time with the start-up. The monitor follows
+the sub-synchronous line per line and judges its trend on its newest sightings, so the
+whip at 4000 r/min is recognised within seconds of the lock, whatever `history_s` is.
 
 Exit code 0 when the demo ran, whether or not every phase agrees; 1 when a node fails to
 start or dies. Ctrl-C (or SIGTERM) stops both nodes cleanly and exits 0.

@@ -38,11 +38,10 @@ def rig_command(realtime_factor: float) -> list[str]:
 
 
 def diagnostics_command() -> list[str]:
-    """The monitor with its shipped parameters, told the rub-bar gap the operator set (as the
-    fault matrix's `tell_rub_clearance`); each phase that moves the bar tells it again."""
+    """The monitor with its shipped parameters. It is never told the rub-bar gap (as the
+    fault matrix's `tell_rub_clearance: false`): rub is found from the signals alone."""
     return executable("diagnostics", "rotor_diagnostics.ros.node") + [
-        "--ros-args", "--params-file", str(find_shipped("diagnostics.yaml")),
-        "-p", f"rub_clearance_um:={OPEN_CLEARANCE_M * 1e6!r}"]
+        "--ros-args", "--params-file", str(find_shipped("diagnostics.yaml"))]
 
 
 def isolated_environment() -> dict[str, str]:

@@ -278,6 +278,6 @@ TRUTH_NOTE = (
     f"{STABLE_S:g} s of sim time within the phase. truth: rub from the SIMULATOR'S STATE "
     "(rotor/rig_state rub_contact_fraction averaged over the phase's last "
     f"{100 * (1 - SETTLED_FRACTION):.0f} %, rub when >= {100 * RUB_MIN_FRACTION:g} %); "
-    "whirl/whip from the PHASE'S DESIGN (test_rig's documented regimes: whirl ~0.48X from "
-    "~2400 to ~3600 r/min, whip at 30-31 Hz from ~3800 r/min; the tightened bar removes the "
-    "whirl, not the whip).")
+    "whirl/whip from the PHASE'S DESIGN (test_rig's documented regimes: whirl at ~0.5X from "
+    "the ~1700 r/min threshold, held off by the bearing preload, whip at 31-32 Hz from "
+    "~3800 r/min; the tightened bar removes the whirl, not the whip).")

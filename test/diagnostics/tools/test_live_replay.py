@@ -1,10 +1,11 @@
 """A live run recorded with `record`, replayed offline with `replay`: same verdicts.
 
 `diagnostics` (with the shipped config/diagnostics.yaml) and `record` start first; once both
-subscribe to `rotor/probes`, `rig_sim` starts on test_rig at 2200 r/min (normal), paced at
-twice real time, with a scenario that speeds it up to 2600 r/min at 8 s (a light oil whirl
-grows) and tightens the rub bar at 20 s (the whirl goes; with no `rub_clearance_um` given
-the monitor cannot see a bar in permanent contact, so it says normal). The recorder is
+subscribe to `rotor/probes`, `rig_sim` starts on test_rig at 1500 r/min (normal, below the
+whirl threshold of ~1700 r/min), paced at twice real time, with a scenario that speeds it
+up to 2000 r/min at 8 s (a medium oil whirl at 0.5X grows) and tightens the rub bar to
+0.266 mm at 20 s (the whirl goes; the monitor, never told the gap, sees the rub from its
+harmonics and reverse components). The recorder is
 stopped while everything still runs, then the nodes. `replay BAG --params-file
 config/diagnostics.yaml --report out.json` then runs the same pipeline over the recorded
 blocks, and its condition timeline must be the live node's:
@@ -47,12 +48,12 @@ from support.ros_client import RosTestClient
 pytestmark = [pytest.mark.ros, pytest.mark.slow]
 
 REALTIME_FACTOR = 2.0
-START_RPM = 2200.0             # below the whirl threshold: normal
-SPEED_RPM = 2600.0             # light oil whirl
+START_RPM = 1500.0             # below the whirl threshold (~1700 r/min): normal
+SPEED_RPM = 2000.0             # medium oil whirl (config/test_rig.yaml)
 SPEED_UP_AT_S = 8.0
 TIGHTEN_AT_S = 20.0
 END_S = 28.0
-UPDATE_PERIOD_S = 0.5          # config/diagnostics.yaml
+UPDATE_PERIOD_S = 0.5          # the node's default (config/diagnostics.yaml keeps it)
 BLOCK_S = 0.02                 # config/rig_sim.yaml: 200 samples at 10 kHz
 READY_TIMEOUT_S = 90.0         # a cold first start compiles the rig's numba kernels
 PREFIX = "rotor_diagnostics: "
@@ -83,7 +84,7 @@ def test_replay_of_a_live_bag_gives_the_live_verdicts(
         f"rub bar tightened at {TIGHTEN_AT_S:g} s\n"
         "steps:\n"
         f"  - {{at_s: {SPEED_UP_AT_S}, set: {{speed_rpm: {SPEED_RPM}, speed_ramp_rpm_per_s: 200.0}}}}\n"
-        f"  - {{at_s: {TIGHTEN_AT_S}, set: {{rub_clearance: 0.05e-3}}}}\n"
+        f"  - {{at_s: {TIGHTEN_AT_S}, set: {{rub_clearance: 0.266e-3}}}}\n"
         f"end_s: {END_S}\n")
     bag = tmp_path / "live"
     sim_time = [0.0]
@@ -155,7 +156,7 @@ def test_replay_of_a_live_bag_gives_the_live_verdicts(
             live_changes.append((t, condition))
     conditions = [c for _, c in live_changes]
 
-    # The scenario as designed: a whirl grows at 2600 r/min and goes once the bar is tight.
+    # The scenario as designed: a whirl grows at 2000 r/min and goes once the bar is tight.
     assert conditions[0] == "normal" and "oil_whirl" in conditions, live_changes
     whirl_from = next(t for t, c in live_changes if "oil_whirl" in c)
     assert SPEED_UP_AT_S < whirl_from < TIGHTEN_AT_S, live_changes
