@@ -27,19 +27,29 @@ def short_bearing_force_nd(x: float, y: float, u_x: float, u_y: float) -> tuple[
     Returns:
         (gx, gy) with f = ρ · g, where ρ = |(u_x, u_y)| in nondimensional units.
     """
+    return _short_bearing_scaled(x, y, u_x, u_y, 1.0 / math.sqrt(u_x * u_x + u_y * u_y))
+
+
+@njit(cache=True, error_model="numpy", inline="always")
+def _short_bearing_scaled(x: float, y: float, u_x: float, u_y: float, inv_rho: float) -> tuple[float, float]:
+    """`short_bearing_force_nd` given 1/ρ; written for few divisions (one per call here,
+    one square root, one arctangent) since it is most of the right-hand side's cost."""
     # α = atan2(u_y, u_x) − π, so cos α = −u_x/ρ and sin α = −u_y/ρ: no trigonometry needed.
-    rho = math.sqrt(u_x * u_x + u_y * u_y)
-    cos_a = -u_x / rho
-    sin_a = -u_y / rho
+    cos_a = -u_x * inv_rho
+    sin_a = -u_y * inv_rho
     q = 1.0 - x * x - y * y
     sqrt_q = math.sqrt(q)
-    u = y * cos_a - x * sin_a
-    g = (2.0 / sqrt_q) * (HALF_PI + math.atan(u / sqrt_q))
-    v = (2.0 + u * g) / q
     s = x * cos_a + y * sin_a
-    s_term = s / (1.0 - s * s)
-    gx = -(3.0 * x * v - sin_a * g - 2.0 * cos_a * s_term) / q
-    gy = -(3.0 * y * v + cos_a * g - 2.0 * sin_a * s_term) / q
+    # One division for 1/sqrt(q), 1/q and 1/(1 − s²) together.
+    inv = 1.0 / (sqrt_q * (1.0 - s * s))
+    inv_sqrt_q = inv * (1.0 - s * s)
+    inv_q = inv_sqrt_q * inv_sqrt_q
+    u = y * cos_a - x * sin_a
+    g = (2.0 * inv_sqrt_q) * (HALF_PI + math.atan(u * inv_sqrt_q))
+    v = (2.0 + u * g) * inv_q
+    s_term = s * inv * sqrt_q
+    gx = -(3.0 * x * v - sin_a * g - 2.0 * cos_a * s_term) * inv_q
+    gy = -(3.0 * y * v + cos_a * g - 2.0 * sin_a * s_term) * inv_q
     return gx, gy
 
 
@@ -78,27 +88,32 @@ def oil_film_force(
     Returns:
         (Fx, Fy, ε) with ε the eccentricity ratio of the journal as given.
     """
-    x = pos_x / clearance
-    y = pos_y / clearance
-    ecc = math.sqrt(x * x + y * y)
+    inv_c = 1.0 / clearance
+    x = pos_x * inv_c
+    y = pos_y * inv_c
+    ecc2 = x * x + y * y
     xf = x
     yf = y
     extra_x = 0.0
     extra_y = 0.0
-    if ecc > contact_ratio:
+    if ecc2 > contact_ratio * contact_ratio:
+        ecc = math.sqrt(ecc2)
         scale = contact_ratio / ecc
         xf = x * scale
         yf = y * scale
         push = contact_stiffness * (ecc - contact_ratio) * clearance / ecc
         extra_x = -push * x
         extra_y = -push * y
-    w_x = omega * xf - 2.0 * vel_y / clearance
-    w_y = omega * yf + 2.0 * vel_x / clearance
-    rho = math.sqrt(w_x * w_x + w_y * w_y)
-    if rho == 0.0:
-        return extra_x, extra_y, ecc
-    gx, gy = short_bearing_force_nd(xf, yf, w_x, w_y)
-    return film_coefficient * rho * gx + extra_x, film_coefficient * rho * gy + extra_y, ecc
+    w_x = omega * xf - 2.0 * vel_y * inv_c
+    w_y = omega * yf + 2.0 * vel_x * inv_c
+    rho2 = w_x * w_x + w_y * w_y
+    if rho2 == 0.0:
+        return extra_x, extra_y, math.sqrt(ecc2)
+    # f = ρ g: with 1/ρ = 1/sqrt(ρ²), ρ = ρ² · (1/ρ); one square root, one division.
+    inv_rho = 1.0 / math.sqrt(rho2)
+    gx, gy = _short_bearing_scaled(xf, yf, w_x, w_y, inv_rho)
+    scale_f = film_coefficient * rho2 * inv_rho
+    return scale_f * gx + extra_x, scale_f * gy + extra_y, math.sqrt(ecc2)
 
 
 SLIP_VELOCITY_M_S = 0.01
@@ -137,8 +152,13 @@ def unbalance_force(
     mass_eccentricity: float, theta: float, omega: float, omega_dot: float,
 ) -> tuple[float, float]:
     """Unbalance force (N) of a disk with m·b = `mass_eccentricity` (kg·m) at angle θ + φ."""
-    c = math.cos(theta)
-    s = math.sin(theta)
+    return unbalance_force_cs(mass_eccentricity, math.cos(theta), math.sin(theta), omega, omega_dot)
+
+
+@njit(cache=True, error_model="numpy")
+def unbalance_force_cs(mass_eccentricity: float, c: float, s: float, omega: float,
+                       omega_dot: float) -> tuple[float, float]:
+    """`unbalance_force` given c = cos(θ + φ), s = sin(θ + φ)."""
     w2 = omega * omega
     return (mass_eccentricity * (w2 * c + omega_dot * s),
             mass_eccentricity * (w2 * s - omega_dot * c))

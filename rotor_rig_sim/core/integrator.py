@@ -37,6 +37,8 @@ D1, D3, D4, D5, D6, D7 = (-12715105075.0 / 11282082432.0, 87487479700.0 / 327004
                           -1453857185.0 / 822651844.0, 69997945.0 / 29380423.0)
 
 MIN_STEP_S = 1e-10
+PI_BETA = 0.08                 # DP5 PI step control: err^(−α) · err_old^β
+PI_ALPHA = 0.2 - 0.75 * PI_BETA
 VELOCITY_SCALE_MIN_RAD_S = 50.0
 
 STAT_STEPS = 0
@@ -88,12 +90,15 @@ def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples:
     t_end = t0 + n_samples * sample_dt
     next_sample = 0
     taken = 0
+    error_old = 1e-4      # PI step control (Gustafsson; Hairer & Wanner's DOPRI5 settings)
+    rejected = False
     rhs(t, state, p, k1)
     while True:
         next_sample = _sample_at_step(out, state, t0, sample_dt, n_samples, next_sample, t)
         if t >= t_end - 1e-15:
             break
         h = min(h, max_step, t_end - t)
+        rejected = False
         while True:
             for i in range(n):
                 tmp[i] = state[i] + h * A21 * k1[i]
@@ -130,10 +135,11 @@ def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples:
                     stats[STAT_FORCED] += 1
                 break
             stats[STAT_REJECTED] += 1
+            rejected = True
             if not finite and h <= MIN_STEP_S:
                 raise FloatingPointError("non-finite state at the minimum step size")
             if finite:
-                h = max(MIN_STEP_S, h * max(0.1, 0.9 * error ** -0.2))
+                h = max(MIN_STEP_S, h * max(0.1, 0.9 * error ** -PI_ALPHA))
             else:
                 h = max(MIN_STEP_S, 0.1 * h)
         # Dense output for the samples inside (t, t + h].
@@ -154,10 +160,15 @@ def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples:
             k1[i] = k7[i]
         stats[STAT_STEPS] += 1
         taken += 1
-        if error > 0.0:
-            h = h * min(5.0, max(0.2, 0.9 * error ** -0.2))
-        else:
-            h = h * 5.0
+        # PI control: where the step is limited by stability (a stiff mode at the edge of
+        # the explicit method's region), the error oscillates from step to step; the
+        # integral term damps that, and about a third of all steps were rejections without it.
+        error = max(error, 1e-4)
+        factor = min(5.0, max(0.2, 0.9 * error ** -PI_ALPHA * error_old ** PI_BETA))
+        if rejected:
+            factor = min(factor, 1.0)
+        h = h * factor
+        error_old = error
         if max_steps >= 0 and taken >= max_steps and t < t_end - 1e-15:
             return -1.0
     return h

@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 
 from rotor_rig_sim.core.config import RigConfig
-from rotor_rig_sim.core.forces import oil_film_force, rub_force, unbalance_force
+from rotor_rig_sim.core.forces import oil_film_force, rub_force, unbalance_force_cs
 
 N_STATE = 17
 THETA = 16
@@ -46,7 +46,9 @@ P_ROLLING = 42        # 2 flags, supports A and D: 1.0 rolling-element, 0.0 oil 
 P_SUPPORT_K = 44      # rolling-support stiffness kx_A, ky_A, kx_D, ky_D, N/m
 P_SUPPORT_C = 48      # rolling-support damping cx_A, cy_A, cx_D, cy_D, N s/m
 P_LOAD = 52           # constant external force Fx_A..Fx_D, Fy_A..Fy_D, N (static loads + preload)
-N_PARAMS = 60
+P_PHASE_CS = 60       # cos φ_B, sin φ_B, cos φ_C, sin φ_C (derived from P_PHASE_*)
+P_INV_MASS = 64       # 1 / mass of the 4 stations, 1/kg (derived from P_MASS)
+N_PARAMS = 68
 
 
 def build_parameters(config: RigConfig, *, disk1_eccentricity_m: float, disk2_eccentricity_m: float,
@@ -76,6 +78,10 @@ def build_parameters(config: RigConfig, *, disk1_eccentricity_m: float, disk2_ec
     p[P_MB_C] = config.mass_kg[2] * disk2_eccentricity_m
     p[P_PHASE_B] = math.radians(config.unbalance_phase_deg["disk_b"])
     p[P_PHASE_C] = math.radians(config.unbalance_phase_deg["disk_c"])
+    for j in range(2):
+        p[P_PHASE_CS + 2 * j] = math.cos(p[P_PHASE_B + j])
+        p[P_PHASE_CS + 2 * j + 1] = math.sin(p[P_PHASE_B + j])
+    p[P_INV_MASS:P_INV_MASS + 4] = 1.0 / p[P_MASS:P_MASS + 4]
     p[P_GRAVITY] = config.gravity_m_per_s2
     p[P_DISK_RADIUS] = config.rub.disk_radius_m
     for j, support in enumerate(config.supports):
@@ -131,12 +137,12 @@ def _station_acceleration(s: np.ndarray, p: np.ndarray, i: int, fx: float, fy: f
         kij = p[P_K + 4 * i + j]
         kx += kij * s[j]
         ky += kij * s[4 + j]
-    mass = p[P_MASS + i]
+    inv_mass = p[P_INV_MASS + i]
     c = p[P_DAMP + i]
     ds[i] = s[8 + i]
     ds[4 + i] = s[12 + i]
-    ds[8 + i] = (fx + p[P_LOAD + i] - c * s[8 + i] - kx) / mass
-    ds[12 + i] = (fy + p[P_LOAD + 4 + i] - mass * p[P_GRAVITY] - c * s[12 + i] - ky) / mass
+    ds[8 + i] = (fx + p[P_LOAD + i] - c * s[8 + i] - kx) * inv_mass
+    ds[12 + i] = (fy + p[P_LOAD + 4 + i] - c * s[12 + i] - ky) * inv_mass - p[P_GRAVITY]
 
 
 @njit(cache=True, error_model="numpy")
@@ -163,14 +169,21 @@ def station_force(i: int, x: float, y: float, vx: float, vy: float, omega: float
 def rhs(t: float, s: np.ndarray, p: np.ndarray, ds: np.ndarray) -> None:
     """ds = d(state)/dt for state s at time t (model.md, dimensional form)."""
     omega, omega_dot = speed_at(t, p)
-    theta = s[THETA]
+    # One sine and cosine of θ for both disks: cos(θ + φ), sin(θ + φ) by the addition theorem.
+    cos_t = math.cos(s[THETA])
+    sin_t = math.sin(s[THETA])
     for i in range(4):
         fx, fy = station_force(i, s[i], s[4 + i], s[8 + i], s[12 + i], omega, p)
-        if i == 1 or i == 2:   # disks: unbalance
+        if i == 1 or i == 2:   # disks: unbalance (unbalance_force at θ + φ)
             offset = i - 1
-            ux, uy = unbalance_force(p[P_MB_B + offset], theta + p[P_PHASE_B + offset], omega, omega_dot)
-            fx += ux
-            fy += uy
+            mb = p[P_MB_B + offset]
+            if mb != 0.0:
+                cp = p[P_PHASE_CS + 2 * offset]
+                sp = p[P_PHASE_CS + 2 * offset + 1]
+                ux, uy = unbalance_force_cs(mb, cos_t * cp - sin_t * sp, sin_t * cp + cos_t * sp,
+                                            omega, omega_dot)
+                fx += ux
+                fy += uy
         _station_acceleration(s, p, i, fx, fy, ds)
     ds[THETA] = omega
 
@@ -180,7 +193,7 @@ def acceleration_jacobian(t: float, s: np.ndarray, p: np.ndarray, d_pos: np.ndar
                           d_vel: np.ndarray) -> None:
     """∂(accelerations)/∂(positions) and ∂/∂(velocities), both 8×8, at state s.
 
-    The shaft and damper parts are exact; the station forces are differentiated by central
+    The shaft and damper parts are exact; the station forces are differentiated by forward
     differences (each depends only on its own station's position and velocity). The
     unbalance's dependence on θ is left out: a W-method tolerates an approximate Jacobian.
     """
@@ -200,6 +213,9 @@ def acceleration_jacobian(t: float, s: np.ndarray, p: np.ndarray, d_pos: np.ndar
             continue   # a disk clear of its stator: no force to differentiate
         dx = 1e-7 * clearance
         dv = 1e-7 * clearance * max(omega, 50.0)
+        # Forward differences (5 force evaluations, not 8): a W-method needs only an
+        # approximate Jacobian, and the O(step) error here is ~1e-7 relative.
+        fx0, fy0 = station_force(i, x, y, vx, vy, omega, p)
         for k in range(4):
             step = dx if k < 2 else dv
             e0 = step if k == 0 else 0.0
@@ -207,9 +223,8 @@ def acceleration_jacobian(t: float, s: np.ndarray, p: np.ndarray, d_pos: np.ndar
             e2 = step if k == 2 else 0.0
             e3 = step if k == 3 else 0.0
             fxp, fyp = station_force(i, x + e0, y + e1, vx + e2, vy + e3, omega, p)
-            fxm, fym = station_force(i, x - e0, y - e1, vx - e2, vy - e3, omega, p)
-            gx = (fxp - fxm) / (2.0 * step) * inv_m
-            gy = (fyp - fym) / (2.0 * step) * inv_m
+            gx = (fxp - fx0) / step * inv_m
+            gy = (fyp - fy0) / step * inv_m
             column = i if k % 2 == 0 else 4 + i
             if k < 2:
                 d_pos[i, column] += gx

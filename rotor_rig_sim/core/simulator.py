@@ -11,6 +11,7 @@ import math
 from dataclasses import asdict, dataclass, fields, replace
 
 import numpy as np
+from numba import njit
 
 from rotor_rig_sim.core.config import PRELOAD_MAX_N, RigConfig
 from rotor_rig_sim.core.integrator import STAT_FORCED, STAT_REJECTED, STAT_STEPS, integrate_samples, integrate_samples_stiff
@@ -34,6 +35,61 @@ STEP_COST = (1.0, 2.4)
 PROBE_EVERY_BLOCKS = 25
 PROBE_MIN_STEPS = 40
 PROBE_COST_JUMP = 4.0
+
+
+@njit(cache=True, error_model="numpy")
+def _block_outputs(samples: np.ndarray, clearance: float, delta_b: float, delta_c: float,
+                   fluid_a: bool, fluid_d: bool, last_turn: float, signals: np.ndarray,
+                   keyphasor: np.ndarray, truth: np.ndarray) -> None:
+    """One pass over a block's samples: probe signals (µm, channel order x_A, y_A, x_B, …),
+    keyphasor pulses and the ground-truth reductions (the `TRUTH_*` slots of `truth`).
+
+    Compiled, since per-sample work in Python (a dozen numpy reductions per block) cost as
+    much as the integration itself in smooth motion.
+    """
+    n = samples.shape[0]
+    ecc_max = 0.0
+    r_b_max = 0.0
+    r_c_max = 0.0
+    in_b = 0
+    in_c = 0
+    either = 0
+    previous = last_turn
+    inv_c = 1.0 / clearance
+    for k in range(n):
+        for j in range(4):
+            signals[2 * j, k] = samples[k, j] * 1e6
+            signals[2 * j + 1, k] = samples[k, 4 + j] * 1e6
+        turn = math.floor(samples[k, THETA] / TWO_PI)
+        keyphasor[k] = 1.0 if turn > previous else 0.0
+        previous = turn
+        ecc_a = math.hypot(samples[k, 0], samples[k, 4]) * inv_c
+        ecc_d = math.hypot(samples[k, 3], samples[k, 7]) * inv_c
+        if fluid_a and ecc_a > ecc_max:
+            ecc_max = ecc_a
+        if fluid_d and ecc_d > ecc_max:
+            ecc_max = ecc_d
+        r_b = math.hypot(samples[k, 1], samples[k, 5])
+        r_c = math.hypot(samples[k, 2], samples[k, 6])
+        r_b_max = max(r_b_max, r_b)
+        r_c_max = max(r_c_max, r_c)
+        b = r_b > delta_b
+        c = r_c > delta_c
+        in_b += b
+        in_c += c
+        either += b or c
+        if k == n - 1:
+            truth[TRUTH_ECC_A] = ecc_a
+            truth[TRUTH_ECC_D] = ecc_d
+    truth[TRUTH_ECC_MAX] = ecc_max
+    truth[TRUTH_R_B] = r_b_max
+    truth[TRUTH_R_C] = r_c_max
+    truth[TRUTH_IN_B] = in_b
+    truth[TRUTH_IN_C] = in_c
+    truth[TRUTH_FRACTION] = either / n
+
+
+TRUTH_ECC_A, TRUTH_ECC_D, TRUTH_ECC_MAX, TRUTH_R_B, TRUTH_R_C, TRUTH_IN_B, TRUTH_IN_C, TRUTH_FRACTION = range(8)
 
 
 class ParameterError(ValueError):
@@ -261,16 +317,21 @@ class RigSimulator:
         self._sample_index += n_samples
         self.last_positions_m = samples[:, :8]
         times = t0 + np.arange(n_samples) * self.sample_dt
-        block = ProbeBlock(
-            time_s=times,
-            displacement_um=self._probe_signals(samples),
-            keyphasor=self._keyphasor(samples[:, THETA]),
-        )
+        signals = np.empty((8, n_samples))
+        keyphasor = np.empty(n_samples)
+        truth = np.empty(8)
+        fluid = self.config.oil_film_supports()
+        _block_outputs(samples, self._p[P_CLEARANCE], self._p[P_RUB_DELTA_B], self._p[P_RUB_DELTA_B + 1],
+                       0 in fluid, 3 in fluid, self._last_turn, signals, keyphasor, truth)
+        noise = self.parameters.probe_noise_um
+        if noise > 0.0:
+            signals += self._rng.normal(0.0, noise, signals.shape)
+        block = ProbeBlock(time_s=times, displacement_um=signals, keyphasor=keyphasor)
         # Keep θ small: wrap it by whole turns (the keyphasor continues seamlessly).
         turns = math.floor(self._state[THETA] / TWO_PI)
         self._state[THETA] -= turns * TWO_PI
         self._last_turn = math.floor(samples[-1, THETA] / TWO_PI) - turns
-        return block, self._ground_truth(samples, self._stats - steps_before)
+        return block, self._ground_truth(truth, bool(fluid), self._stats - steps_before)
 
     def _integrate(self, t0: float, n_samples: int, samples: np.ndarray) -> None:
         """Integrate one block with whichever integrator is cheaper for the motion now.
@@ -308,51 +369,31 @@ class RigSimulator:
         if math.isinf(self._decision_steps):
             self._decision_steps = self._last_steps
 
-    def _probe_signals(self, samples: np.ndarray) -> np.ndarray:
-        """Probe displacements in µm, channel order x_A, y_A, x_B, …: positions plus noise."""
-        order = [0, 4, 1, 5, 2, 6, 3, 7]
-        signals = samples[:, order].T * 1e6
-        noise = self.parameters.probe_noise_um
-        if noise > 0.0:
-            signals = signals + self._rng.normal(0.0, noise, signals.shape)
-        return signals
+    def _ground_truth(self, truth: np.ndarray, has_fluid: bool, steps: np.ndarray) -> RigState:
+        """The block's RigState from the reductions of `_block_outputs`.
 
-    def _keyphasor(self, theta: np.ndarray) -> np.ndarray:
-        """1.0 on the first sample after each whole turn of the shaft, else 0.0."""
-        turn = np.floor(theta / TWO_PI)
-        previous = np.concatenate(([self._last_turn], turn[:-1]))
-        return (turn > previous).astype(np.float64)
-
-    def _ground_truth(self, samples: np.ndarray, steps: np.ndarray) -> RigState:
-        clearance = self._p[P_CLEARANCE]
-        ecc_a = np.hypot(samples[:, 0], samples[:, 4]) / clearance
-        ecc_d = np.hypot(samples[:, 3], samples[:, 7]) / clearance
-        r_b = np.hypot(samples[:, 1], samples[:, 5])
-        r_c = np.hypot(samples[:, 2], samples[:, 6])
+        A rolling support has no clearance to reach: its ratio is reported (journal
+        displacement over the fluid clearance) but never counts as shell contact.
+        """
         delta_b = self._p[P_RUB_DELTA_B]
         delta_c = self._p[P_RUB_DELTA_B + 1]
         kc = self.parameters.stator_stiffness
-        in_b = r_b > delta_b
-        in_c = r_c > delta_c
-        contact_ratio = self._p[P_CONTACT_RATIO]
-        # A rolling support has no clearance to reach: its ratio is reported (journal
-        # displacement over the fluid clearance) but never counts as shell contact.
-        fluid = self.config.oil_film_supports()
-        fluid_max = max((float((ecc_a if j == 0 else ecc_d).max()) for j in fluid), default=0.0)
+        fluid_max = float(truth[TRUTH_ECC_MAX]) if has_fluid else 0.0
+        r_b, r_c = float(truth[TRUTH_R_B]), float(truth[TRUTH_R_C])
         return RigState(
             time_s=self.time_s,
             speed_rpm=self.speed_rad_s / RPM_TO_RAD_S,
-            journal_eccentricity_a=float(ecc_a[-1]),
-            journal_eccentricity_d=float(ecc_d[-1]),
+            journal_eccentricity_a=float(truth[TRUTH_ECC_A]),
+            journal_eccentricity_d=float(truth[TRUTH_ECC_D]),
             journal_eccentricity_max=fluid_max,
-            disk_b_radius_um=float(r_b.max() * 1e6),
-            disk_c_radius_um=float(r_c.max() * 1e6),
-            rub_contact_b=bool(in_b.any()),
-            rub_contact_c=bool(in_c.any()),
-            rub_contact_fraction=float((in_b | in_c).mean()),
-            rub_force_b_n=float(kc * max(0.0, r_b.max() - delta_b)) if math.isfinite(delta_b) else 0.0,
-            rub_force_c_n=float(kc * max(0.0, r_c.max() - delta_c)) if math.isfinite(delta_c) else 0.0,
-            bearing_contact=bool(fluid_max >= contact_ratio),
+            disk_b_radius_um=r_b * 1e6,
+            disk_c_radius_um=r_c * 1e6,
+            rub_contact_b=bool(truth[TRUTH_IN_B] > 0),
+            rub_contact_c=bool(truth[TRUTH_IN_C] > 0),
+            rub_contact_fraction=float(truth[TRUTH_FRACTION]),
+            rub_force_b_n=float(kc * max(0.0, r_b - delta_b)) if math.isfinite(delta_b) else 0.0,
+            rub_force_c_n=float(kc * max(0.0, r_c - delta_c)) if math.isfinite(delta_c) else 0.0,
+            bearing_contact=bool(fluid_max >= self._p[P_CONTACT_RATIO]),
             integration_steps=int(steps[STAT_STEPS]),
             rejected_steps=int(steps[STAT_REJECTED] + steps[STAT_FORCED]),
         )
