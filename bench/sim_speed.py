@@ -26,12 +26,18 @@ from rotor_rig_sim.core.config import RigConfig, load_config  # noqa: E402
 from rotor_rig_sim.core.simulator import LiveParameters, RigSimulator  # noqa: E402
 
 BLOCK = 200                      # 20 ms blocks at 10 kHz, as the node publishes
-CASES = [                        # (config, speed r/min, regime)
-    ("test_rig.yaml", 1800.0, "below threshold, 1X"),
-    ("test_rig.yaml", 3000.0, "oil whirl"),
-    ("test_rig.yaml", 4000.0, "oil whip"),
-    ("paper_rig.yaml", 700.0 * 30 / math.pi, "oil whirl + rub"),
-    ("paper_rig.yaml", 1400.0 * 30 / math.pi, "oil whip + rub"),
+TIGHT = 0.266e-3                 # the tightened rub bar of the paper_experiment scenarios
+CASES = [                        # (config, speed r/min, rub clearance or None, warm-up s, regime)
+    ("test_rig.yaml", 1500.0, None, 2.0, "smooth, 1X"),
+    ("test_rig.yaml", 1800.0, None, 45.0, "light whirl (exp. 1)"),
+    ("test_rig.yaml", 2000.0, None, 20.0, "whirl (exp. 2)"),
+    ("test_rig.yaml", 4000.0, None, 10.0, "whip (exp. 3)"),
+    ("test_rig.yaml", 1800.0, TIGHT, 45.0, "exp. 1, bar tightened"),
+    ("test_rig.yaml", 2000.0, TIGHT, 20.0, "exp. 2, bar tightened"),
+    ("test_rig.yaml", 4000.0, TIGHT, 10.0, "whip + rub (exp. 3)"),
+    ("paper_rig.yaml", 300.0 * 30 / math.pi, None, 2.0, "P1"),
+    ("paper_rig.yaml", 700.0 * 30 / math.pi, None, 2.0, "oil whirl + rub"),
+    ("paper_rig.yaml", 1400.0 * 30 / math.pi, None, 2.0, "oil whip + rub"),
 ]
 
 
@@ -48,6 +54,8 @@ def python_rhs(config: RigConfig, omega: float, live: LiveParameters):
     mb = [m[1] * live.disk1_eccentricity, m[2] * live.disk2_eccentricity]
     phase = [math.radians(config.unbalance_phase_deg[d]) for d in ("disk_b", "disk_c")]
     kc, f, radius, g = live.stator_stiffness, live.rub_friction, config.rub.disk_radius_m, config.gravity_m_per_s2
+    loads = config.external_loads_n(live.bearing_preload_n)
+    supports = config.supports
 
     def film(x, y, vx, vy):
         x, y = x / clearance, y / clearance
@@ -82,9 +90,14 @@ def python_rhs(config: RigConfig, omega: float, live: LiveParameters):
 
     def rhs(t, s):
         X, Y, VX, VY, theta = s[0:4], s[4:8], s[8:12], s[12:16], s[16]
-        fx = np.zeros(4)
-        fy = -m * g
-        for i in (0, 3):
+        fx = loads[:, 0].copy()
+        fy = loads[:, 1] - m * g
+        for j, i in enumerate((0, 3)):
+            if not supports[j].is_oil_film:
+                (kx, ky), (cx, cy) = supports[j].stiffness_n_per_m, supports[j].damping_n_s_per_m
+                fx[i] -= kx * X[i] + cx * VX[i]
+                fy[i] -= ky * Y[i] + cy * VY[i]
+                continue
             a, bb = film(X[i], Y[i], VX[i], VY[i])
             fx[i] += a
             fy[i] += bb
@@ -101,23 +114,32 @@ def python_rhs(config: RigConfig, omega: float, live: LiveParameters):
     return rhs
 
 
-WARM_UP_S = 2.0      # let whirl/whip develop: the timed motion is the steady regime
 TIMED_S = 2.0
 COMPARE_S = 0.04     # accuracy and baseline window (solve_ivp is slow)
 
 
-def warmed_up(config: RigConfig, params: LiveParameters) -> RigSimulator:
+def warmed_up(config: RigConfig, params: LiveParameters, warm_up_s: float, rub: float | None) -> RigSimulator:
+    """Let whirl/whip develop (and the tightened bar act): the timed motion is the steady regime."""
     sim = RigSimulator(config, params)
-    for _ in range(int(round(WARM_UP_S * config.probes.sample_rate_hz / BLOCK))):
+    for _ in range(int(round(warm_up_s * config.probes.sample_rate_hz / BLOCK))):
         sim.advance(BLOCK)
+    if rub is not None:
+        sim.set_parameters(rub_clearance=rub)
+        for _ in range(int(round(5.0 * config.probes.sample_rate_hz / BLOCK))):
+            sim.advance(BLOCK)
     return sim
 
 
-def run_blocks(sim: RigSimulator, seconds: float) -> tuple[float, np.ndarray]:
-    """Advance `seconds` in 20 ms blocks: (simulated s per wall s, probe trace in µm)."""
+def run_blocks(sim: RigSimulator, seconds: float, cpu: list | None = None) -> tuple[float, np.ndarray]:
+    """Advance `seconds` in 20 ms blocks: (simulated s per wall s, probe trace in µm).
+
+    With `cpu` a list, simulated s per CPU s of this process is appended to it.
+    """
     n = int(round(seconds * sim.config.probes.sample_rate_hz / BLOCK))
-    start = time.perf_counter()
+    start, cpu_start = time.perf_counter(), time.process_time()
     blocks = [sim.advance(BLOCK)[0].displacement_um for _ in range(n)]
+    if cpu is not None:
+        cpu.append(seconds / max(time.process_time() - cpu_start, 1e-9))
     return seconds / (time.perf_counter() - start), np.hstack(blocks)
 
 
@@ -140,32 +162,34 @@ def baseline(sim: RigSimulator, seconds: float, rtol: float) -> tuple[float, np.
 def main() -> None:
     os.environ.setdefault("NUMBA_NUM_THREADS", "1")
     print("Simulator speed at 10 kHz output, one core (RigSimulator.advance, 20 ms blocks)\n")
-    print(f"{'config':<15}{'speed r/min':>12}  {'regime':<22}{'sim s / wall s':>15}{'error um':>10}"
+    print(f"{'config':<11}{'r/min':>6}  {'regime':<23}{'x real (wall)':>14}{'x (CPU)':>8}{'error um':>10}"
           f"{'solve_ivp x':>12}{'baseline err':>13}")
     rows = []
-    for name, rpm, regime in CASES:
+    for name, rpm, rub, warm_up_s, regime in CASES:
         config = load_config(name)
         params = replace(LiveParameters.from_config(config, speed_rpm=rpm), probe_noise_um=0.0)
-        sim = warmed_up(config, params)
+        sim = warmed_up(config, params, warm_up_s, rub)
         snapshot = copy.deepcopy(sim)
-        ours, _ = run_blocks(sim, TIMED_S)
+        cpu: list[float] = []
+        ours, _ = run_blocks(sim, TIMED_S, cpu)
         exact = copy.deepcopy(snapshot)
         exact.tolerance = 1e-10
         truth = run_blocks(exact, COMPARE_S)[1]
         error = np.abs(run_blocks(copy.deepcopy(snapshot), COMPARE_S)[1] - truth).max()
         # Loosest baseline tolerance (from a decade ladder) that is at least as accurate as ours.
-        for rtol in (1e-5, 1e-6, 1e-7, 1e-8, 1e-9):
+        for rtol in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9):
             base_speed, base_trace = baseline(snapshot, COMPARE_S, rtol)
             base_error = np.abs(base_trace - truth).max()
             if base_error <= max(error, 1e-3):
                 break
         ratio = ours / base_speed
-        rows.append((ours, ratio))
-        print(f"{config.name:<15}{rpm:>12.0f}  {regime:<22}{ours:>15.0f}{error:>10.4f}{ratio:>12.0f}"
+        rows.append((ours, ratio, cpu[0]))
+        print(f"{config.name:<11}{rpm:>6.0f}  {regime:<23}{ours:>14.0f}{cpu[0]:>8.0f}{error:>10.4f}{ratio:>12.0f}"
               f"{base_error:>13.4f}", flush=True)
     worst_rt = min(r[0] for r in rows)
+    worst_cpu = min(r[2] for r in rows)
     worst_ratio = min(r[1] for r in rows)
-    print(f"\nslowest case: {worst_rt:.0f}x real time (target >= 50x); "
+    print(f"\nslowest case: {worst_rt:.0f}x real time wall, {worst_cpu:.0f}x per CPU second (target >= 100x, aim 200x); "
           f"smallest ratio to solve_ivp: {worst_ratio:.0f}x (target >= 100x)")
     threshold = linear.stability_threshold(load_config("test_rig.yaml"), 500.0)
     print(f"(test_rig linear whirl threshold {threshold.speed_rpm:.0f} r/min, ratio {threshold.whirl_ratio:.2f})")

@@ -21,7 +21,7 @@ from rotor_diagnostics.core.stream import ProbeBlock
 
 RPM_TO_RAD_S = math.pi / 30.0
 TWO_PI = 2.0 * math.pi
-DEFAULT_TOLERANCE = 3e-7
+DEFAULT_TOLERANCE = 1e-5
 MAX_STEP_S = 1e-3
 
 # The two integrators and the relative cost of one of their steps (measured: DP5 is six

@@ -112,14 +112,16 @@ def test_linear_stability_threshold_separates_decay_from_growth(paper_rig):
 
 
 @pytest.mark.parametrize("rig, speed_rpm, settle_s", [("test_rig.yaml", 1800.0, 0.0),
-                                                      ("paper_rig.yaml", 6685.0, 2.0)])
+                                                      ("test_rig.yaml", 1800.0, 45.0),
+                                                      ("paper_rig.yaml", 2865.0, 1.0)])
 def test_halving_the_step_changes_a_one_second_response_by_less_than_a_thousandth_of_c(
         rig, speed_rpm, settle_s):
     """Tolerance / 32 halves a DP5 step (local error ∝ h⁵); the shipped tolerance is checked.
 
-    The paper rig at 700 rad/s whirls against its stator (C = 0.2 mm: the bound is 0.2 µm)
-    and the simulator switches between its integrators; it is compared once the whirl has
-    grown (2 s), since during the exponential growth any difference grows with it.
+    Periodic motion, where the response itself is what users read (model.md): test_rig at
+    1800 r/min as the whirl starts growing and once it has locked at 0.5X (P2), paper_rig
+    at 300 rad/s (P1). Quasi-periodic regimes are held to their own criterion in
+    test_sim_accuracy.py.
     """
     config = load_config(rig)
     sim = RigSimulator(config, LiveParameters.from_config(config, speed_rpm=speed_rpm))
@@ -151,10 +153,17 @@ def integrate_from(sim, integrate, tolerance, n):
     return out[:, :8]
 
 
-def test_halving_the_stiff_step_changes_a_one_second_whirl_by_less_than_a_thousandth_of_c(test_rig, whirling):
-    """Tolerance / 16 halves a ROS34PW2 step (local error ∝ h⁴)."""
-    coarse = integrate_from(whirling, integrate_samples_stiff, DEFAULT_TOLERANCE, 10000)
-    fine = integrate_from(whirling, integrate_samples_stiff, DEFAULT_TOLERANCE / 16, 10000)
+def test_halving_the_stiff_step_changes_a_one_second_whirl_by_less_than_a_thousandth_of_c(test_rig):
+    """Tolerance / 16 halves a ROS34PW2 step (local error ∝ h⁴).
+
+    In the periodic (0.5X-locked, P2) whirl at 1800 r/min, where the simulator runs this
+    method at the shipped tolerance.
+    """
+    locked = RigSimulator(test_rig, LiveParameters.from_config(test_rig, speed_rpm=1800.0))
+    for _ in range(int(45.0 / 0.02)):
+        locked.advance(200)
+    coarse = integrate_from(locked, integrate_samples_stiff, DEFAULT_TOLERANCE, 10000)
+    fine = integrate_from(locked, integrate_samples_stiff, DEFAULT_TOLERANCE / 16, 10000)
     assert np.abs(coarse - fine).max() < 1e-3 * test_rig.bearing.clearance_m
 
 
