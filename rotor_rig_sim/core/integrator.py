@@ -208,9 +208,36 @@ RW_C2 = RW_A21
 RW_C3 = RW_A31 + RW_A32
 
 
+def _transformed_tableau():
+    """ROS34PW2 in the variables u_i = Σ_j Γ_ij k_j (Hairer & Wanner II, IV.7, eq. 7.25):
+    (I − hγJ) u_i = hγ f(y + Σ a_ij u_j) + γ Σ c_ij u_j — no Jacobian-vector products.
+
+    Returns (a, c, m, e): a = αΓ⁻¹, c = diag(1/γ) − Γ⁻¹, m = bΓ⁻¹, e = (b − b̂)Γ⁻¹.
+    """
+    g = RW_GAMMA
+    gamma = np.array([[g, 0, 0, 0], [RW_G21, g, 0, 0], [RW_G31, RW_G32, g, 0],
+                      [RW_G41, RW_G42, RW_G43, g]])
+    alpha = np.array([[0, 0, 0, 0], [RW_A21, 0, 0, 0], [RW_A31, RW_A32, 0, 0], [0, 0, 1.0, 0]])
+    inverse = np.linalg.inv(gamma)
+    return (alpha @ inverse, np.diag(np.full(4, 1.0 / g)) - inverse, np.array(RW_B) @ inverse,
+            np.array(RW_E) @ inverse)
+
+
+_TA, _TC, _TM, _TE = _transformed_tableau()
+T_A21 = float(_TA[1, 0])
+T_A31, T_A32 = float(_TA[2, 0]), float(_TA[2, 1])
+T_A41, T_A42, T_A43 = float(_TA[3, 0]), float(_TA[3, 1]), float(_TA[3, 2])
+T_C21 = float(_TC[1, 0])
+T_C31, T_C32 = float(_TC[2, 0]), float(_TC[2, 1])
+T_C41, T_C42, T_C43 = float(_TC[3, 0]), float(_TC[3, 1]), float(_TC[3, 2])
+T_M = tuple(float(v) for v in _TM)
+T_E = tuple(float(v) for v in _TE)
+
+
 @njit(cache=True, error_model="numpy")
 def _lu_factor(m: np.ndarray, pivot: np.ndarray) -> None:
-    """In-place LU factorisation with partial pivoting of a small dense matrix."""
+    """In-place LU factorisation with partial pivoting of a small dense matrix (U's diagonal
+    is stored as its inverse)."""
     n = m.shape[0]
     for col in range(n):
         best = col
@@ -222,6 +249,7 @@ def _lu_factor(m: np.ndarray, pivot: np.ndarray) -> None:
             for k in range(n):
                 m[col, k], m[best, k] = m[best, k], m[col, k]
         inv = 1.0 / m[col, col]
+        m[col, col] = inv      # stored inverted: the solves multiply
         for row in range(col + 1, n):
             m[row, col] *= inv
             factor = m[row, col]
@@ -238,12 +266,15 @@ def _lu_solve(m: np.ndarray, pivot: np.ndarray, b: np.ndarray) -> None:
         if j != i:
             b[i], b[j] = b[j], b[i]
     for i in range(n):
+        acc = b[i]
         for k in range(i):
-            b[i] -= m[i, k] * b[k]
+            acc -= m[i, k] * b[k]
+        b[i] = acc
     for i in range(n - 1, -1, -1):
+        acc = b[i]
         for k in range(i + 1, n):
-            b[i] -= m[i, k] * b[k]
-        b[i] /= m[i, i]
+            acc -= m[i, k] * b[k]
+        b[i] = acc * m[i, i]
 
 
 @njit(cache=True, error_model="numpy")
@@ -263,18 +294,6 @@ def _stage_solve(lu: np.ndarray, pivot: np.ndarray, d_pos: np.ndarray, hg: float
 
 
 @njit(cache=True, error_model="numpy")
-def _jacobian_times(d_pos: np.ndarray, d_vel: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
-    """out = J v for J = [[0, I], [A, B]] (θ row zero)."""
-    for i in range(8):
-        out[i] = v[8 + i]
-        acc = 0.0
-        for j in range(8):
-            acc += d_pos[i, j] * v[j] + d_vel[i, j] * v[8 + j]
-        out[8 + i] = acc
-    out[THETA] = 0.0
-
-
-@njit(cache=True, error_model="numpy")
 def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_samples: int,
                             p: np.ndarray, h: float, tolerance: float, max_step: float,
                             out: np.ndarray, stats: np.ndarray, max_steps: int = -1) -> float:
@@ -288,7 +307,7 @@ def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_sa
     n = N_STATE
     f0 = np.empty(n); f1 = np.empty(n); fs = np.empty(n)
     k1 = np.empty(n); k2 = np.empty(n); k3 = np.empty(n); k4 = np.empty(n)
-    y1 = np.empty(n); ys = np.empty(n); r = np.empty(n); jv = np.empty(n); g = np.empty(n)
+    y1 = np.empty(n); ys = np.empty(n); r = np.empty(n)
     err = np.empty(n); tmp8 = np.empty(8)
     d_pos = np.empty((8, 8)); d_vel = np.empty((8, 8)); lu = np.empty((8, 8))
     pivot = np.empty(8, dtype=np.int64)
@@ -311,41 +330,32 @@ def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_sa
                     lu[i, j] = -hg * d_vel[i, j] - hg * hg * d_pos[i, j]
                 lu[i, i] += 1.0
             _lu_factor(lu, pivot)
-            # Stage 1
+            # Stages in the transformed variables u_i (k1..k4 hold u1..u4).
             for i in range(n):
-                r[i] = h * f0[i]
+                r[i] = hg * f0[i]
             _stage_solve(lu, pivot, d_pos, hg, r, k1, tmp8)
-            # Stage 2
             for i in range(n):
-                ys[i] = state[i] + RW_A21 * k1[i]
-                g[i] = RW_G21 * k1[i]
+                ys[i] = state[i] + T_A21 * k1[i]
             rhs(t + RW_C2 * h, ys, p, fs)
-            _jacobian_times(d_pos, d_vel, g, jv)
             for i in range(n):
-                r[i] = h * (fs[i] + jv[i])
+                r[i] = hg * fs[i] + RW_GAMMA * (T_C21 * k1[i])
             _stage_solve(lu, pivot, d_pos, hg, r, k2, tmp8)
-            # Stage 3
             for i in range(n):
-                ys[i] = state[i] + RW_A31 * k1[i] + RW_A32 * k2[i]
-                g[i] = RW_G31 * k1[i] + RW_G32 * k2[i]
+                ys[i] = state[i] + T_A31 * k1[i] + T_A32 * k2[i]
             rhs(t + RW_C3 * h, ys, p, fs)
-            _jacobian_times(d_pos, d_vel, g, jv)
             for i in range(n):
-                r[i] = h * (fs[i] + jv[i])
+                r[i] = hg * fs[i] + RW_GAMMA * (T_C31 * k1[i] + T_C32 * k2[i])
             _stage_solve(lu, pivot, d_pos, hg, r, k3, tmp8)
-            # Stage 4 (α43 = 1: evaluated at y + k3, t + h)
             for i in range(n):
-                ys[i] = state[i] + k3[i]
-                g[i] = RW_G41 * k1[i] + RW_G42 * k2[i] + RW_G43 * k3[i]
+                ys[i] = state[i] + T_A41 * k1[i] + T_A42 * k2[i] + T_A43 * k3[i]
             rhs(t + h, ys, p, fs)
-            _jacobian_times(d_pos, d_vel, g, jv)
             for i in range(n):
-                r[i] = h * (fs[i] + jv[i])
+                r[i] = hg * fs[i] + RW_GAMMA * (T_C41 * k1[i] + T_C42 * k2[i] + T_C43 * k3[i])
             _stage_solve(lu, pivot, d_pos, hg, r, k4, tmp8)
             finite = True
             for i in range(n):
-                y1[i] = state[i] + RW_B[0] * k1[i] + RW_B[1] * k2[i] + RW_B[2] * k3[i] + RW_B[3] * k4[i]
-                err[i] = RW_E[0] * k1[i] + RW_E[1] * k2[i] + RW_E[2] * k3[i] + RW_E[3] * k4[i]
+                y1[i] = state[i] + T_M[0] * k1[i] + T_M[1] * k2[i] + T_M[2] * k3[i] + T_M[3] * k4[i]
+                err[i] = T_E[0] * k1[i] + T_E[1] * k2[i] + T_E[2] * k3[i] + T_E[3] * k4[i]
                 if not math.isfinite(y1[i]):
                     finite = False
             if finite:
