@@ -125,27 +125,6 @@ def speed_at(t: float, p: np.ndarray) -> tuple[float, float]:
 
 
 @njit(cache=True, error_model="numpy")
-def _station_acceleration(s: np.ndarray, p: np.ndarray, i: int, fx: float, fy: float,
-                          ds: np.ndarray) -> None:
-    """Newton's law for station i given its state-dependent force (fx, fy): fills ds.
-
-    Shaft, station damping, gravity and the constant external load act here.
-    """
-    kx = 0.0
-    ky = 0.0
-    for j in range(4):
-        kij = p[P_K + 4 * i + j]
-        kx += kij * s[j]
-        ky += kij * s[4 + j]
-    inv_mass = p[P_INV_MASS + i]
-    c = p[P_DAMP + i]
-    ds[i] = s[8 + i]
-    ds[4 + i] = s[12 + i]
-    ds[8 + i] = (fx + p[P_LOAD + i] - c * s[8 + i] - kx) * inv_mass
-    ds[12 + i] = (fy + p[P_LOAD + 4 + i] - c * s[12 + i] - ky) * inv_mass - p[P_GRAVITY]
-
-
-@njit(cache=True, error_model="numpy")
 def station_force(i: int, x: float, y: float, vx: float, vy: float, omega: float,
                   p: np.ndarray) -> tuple[float, float]:
     """The state-dependent force on station i (N): its support at A/D, rub at B/C.
@@ -167,24 +146,64 @@ def station_force(i: int, x: float, y: float, vx: float, vy: float, omega: float
 
 @njit(cache=True, error_model="numpy")
 def rhs(t: float, s: np.ndarray, p: np.ndarray, ds: np.ndarray) -> None:
-    """ds = d(state)/dt for state s at time t (model.md, dimensional form)."""
+    """ds = d(state)/dt for state s at time t (model.md, dimensional form).
+
+    Written straight-line: every input is read into locals before `ds` is written (the
+    compiler cannot know that ds and s are different arrays, and would reload s after
+    each store), and the four stations' forces are independent, so they overlap.
+    """
     omega, omega_dot = speed_at(t, p)
+    x0, x1, x2, x3 = s[0], s[1], s[2], s[3]
+    y0, y1, y2, y3 = s[4], s[5], s[6], s[7]
+    u0, u1, u2, u3 = s[8], s[9], s[10], s[11]
+    v0, v1, v2, v3 = s[12], s[13], s[14], s[15]
     # One sine and cosine of θ for both disks: cos(θ + φ), sin(θ + φ) by the addition theorem.
     cos_t = math.cos(s[THETA])
     sin_t = math.sin(s[THETA])
-    for i in range(4):
-        fx, fy = station_force(i, s[i], s[4 + i], s[8 + i], s[12 + i], omega, p)
-        if i == 1 or i == 2:   # disks: unbalance (unbalance_force at θ + φ)
-            offset = i - 1
-            mb = p[P_MB_B + offset]
-            if mb != 0.0:
-                cp = p[P_PHASE_CS + 2 * offset]
-                sp = p[P_PHASE_CS + 2 * offset + 1]
-                ux, uy = unbalance_force_cs(mb, cos_t * cp - sin_t * sp, sin_t * cp + cos_t * sp,
-                                            omega, omega_dot)
-                fx += ux
-                fy += uy
-        _station_acceleration(s, p, i, fx, fy, ds)
+    fx0, fy0 = station_force(0, x0, y0, u0, v0, omega, p)
+    fx1, fy1 = station_force(1, x1, y1, u1, v1, omega, p)
+    fx2, fy2 = station_force(2, x2, y2, u2, v2, omega, p)
+    fx3, fy3 = station_force(3, x3, y3, u3, v3, omega, p)
+    mb = p[P_MB_B]
+    if mb != 0.0:   # disks: unbalance (unbalance_force at θ + φ)
+        cp = p[P_PHASE_CS]
+        sp = p[P_PHASE_CS + 1]
+        ux, uy = unbalance_force_cs(mb, cos_t * cp - sin_t * sp, sin_t * cp + cos_t * sp, omega, omega_dot)
+        fx1 += ux
+        fy1 += uy
+    mb = p[P_MB_C]
+    if mb != 0.0:
+        cp = p[P_PHASE_CS + 2]
+        sp = p[P_PHASE_CS + 3]
+        ux, uy = unbalance_force_cs(mb, cos_t * cp - sin_t * sp, sin_t * cp + cos_t * sp, omega, omega_dot)
+        fx2 += ux
+        fy2 += uy
+    # Newton's law per station: shaft, station damping, gravity, constant external load.
+    g = p[P_GRAVITY]
+    k = P_K
+    ax0 = (fx0 + p[P_LOAD] - p[P_DAMP] * u0
+           - (p[k] * x0 + p[k + 1] * x1 + p[k + 2] * x2 + p[k + 3] * x3)) * p[P_INV_MASS]
+    ay0 = (fy0 + p[P_LOAD + 4] - p[P_DAMP] * v0
+           - (p[k] * y0 + p[k + 1] * y1 + p[k + 2] * y2 + p[k + 3] * y3)) * p[P_INV_MASS] - g
+    k = P_K + 4
+    ax1 = (fx1 + p[P_LOAD + 1] - p[P_DAMP + 1] * u1
+           - (p[k] * x0 + p[k + 1] * x1 + p[k + 2] * x2 + p[k + 3] * x3)) * p[P_INV_MASS + 1]
+    ay1 = (fy1 + p[P_LOAD + 5] - p[P_DAMP + 1] * v1
+           - (p[k] * y0 + p[k + 1] * y1 + p[k + 2] * y2 + p[k + 3] * y3)) * p[P_INV_MASS + 1] - g
+    k = P_K + 8
+    ax2 = (fx2 + p[P_LOAD + 2] - p[P_DAMP + 2] * u2
+           - (p[k] * x0 + p[k + 1] * x1 + p[k + 2] * x2 + p[k + 3] * x3)) * p[P_INV_MASS + 2]
+    ay2 = (fy2 + p[P_LOAD + 6] - p[P_DAMP + 2] * v2
+           - (p[k] * y0 + p[k + 1] * y1 + p[k + 2] * y2 + p[k + 3] * y3)) * p[P_INV_MASS + 2] - g
+    k = P_K + 12
+    ax3 = (fx3 + p[P_LOAD + 3] - p[P_DAMP + 3] * u3
+           - (p[k] * x0 + p[k + 1] * x1 + p[k + 2] * x2 + p[k + 3] * x3)) * p[P_INV_MASS + 3]
+    ay3 = (fy3 + p[P_LOAD + 7] - p[P_DAMP + 3] * v3
+           - (p[k] * y0 + p[k + 1] * y1 + p[k + 2] * y2 + p[k + 3] * y3)) * p[P_INV_MASS + 3] - g
+    ds[0], ds[1], ds[2], ds[3] = u0, u1, u2, u3
+    ds[4], ds[5], ds[6], ds[7] = v0, v1, v2, v3
+    ds[8], ds[9], ds[10], ds[11] = ax0, ax1, ax2, ax3
+    ds[12], ds[13], ds[14], ds[15] = ay0, ay1, ay2, ay3
     ds[THETA] = omega
 
 
