@@ -37,7 +37,7 @@ from rotor_rig_sim.analysis.result import SweepError, SweepResult, atomic_write
 from rotor_rig_sim.core.config import RigConfig
 from rotor_rig_sim.core.integrator import rk4_step
 from rotor_rig_sim.core.linear import static_equilibrium
-from rotor_rig_sim.core.model import N_PARAMS, N_STATE, build_parameters
+from rotor_rig_sim.core.model import N_PARAMS, N_STATE, build_parameters, rhs
 from rotor_rig_sim.core.simulator import LiveParameters
 
 __all__ = ["DEFAULT_CHUNK_POINTS", "SWEEPABLE", "SweepError", "SweepIncomplete", "SweepResult",
@@ -95,13 +95,120 @@ def _run_point(state: np.ndarray, p: np.ndarray, omega: float, n_transient: int,
     return worst
 
 
+@njit(cache=True, error_model="numpy")
+def _rk4_pair(ta: float, sa: np.ndarray, ha: float, pa: np.ndarray, tb: float, sb: np.ndarray, hb: float,
+              pb: np.ndarray, wa: np.ndarray, wb: np.ndarray) -> None:
+    """One RK4 step of each of two independent points, stage by stage.
+
+    Exactly the operations of `rk4_step` for each point (so each point's result is
+    bitwise that of a lone run); interleaved, the two dependency chains overlap in the
+    processor, which a lone RK4 chain (latency-bound: each stage waits for the last)
+    leaves idle.
+    """
+    n = sa.shape[0]
+    rhs(ta, sa, pa, wa[0])
+    rhs(tb, sb, pb, wb[0])
+    for i in range(n):
+        wa[4, i] = sa[i] + 0.5 * ha * wa[0, i]
+        wb[4, i] = sb[i] + 0.5 * hb * wb[0, i]
+    rhs(ta + 0.5 * ha, wa[4], pa, wa[1])
+    rhs(tb + 0.5 * hb, wb[4], pb, wb[1])
+    for i in range(n):
+        wa[4, i] = sa[i] + 0.5 * ha * wa[1, i]
+        wb[4, i] = sb[i] + 0.5 * hb * wb[1, i]
+    rhs(ta + 0.5 * ha, wa[4], pa, wa[2])
+    rhs(tb + 0.5 * hb, wb[4], pb, wb[2])
+    for i in range(n):
+        wa[4, i] = sa[i] + ha * wa[2, i]
+        wb[4, i] = sb[i] + hb * wb[2, i]
+    rhs(ta + ha, wa[4], pa, wa[3])
+    rhs(tb + hb, wb[4], pb, wb[3])
+    for i in range(n):
+        sa[i] += ha * (wa[0, i] + 2.0 * wa[1, i] + 2.0 * wa[2, i] + wa[3, i]) / 6.0
+        sb[i] += hb * (wb[0, i] + 2.0 * wb[1, i] + 2.0 * wb[2, i] + wb[3, i]) / 6.0
+
+
+@njit(cache=True, error_model="numpy")
+def _finite(state: np.ndarray) -> bool:
+    for i in range(N_STATE):
+        if not math.isfinite(state[i]):
+            return False
+    return True
+
+
+@njit(cache=True, error_model="numpy")
+def _run_pair(sa: np.ndarray, pa: np.ndarray, oa: float, sb: np.ndarray, pb: np.ndarray, ob: float,
+              n_transient: int, n_keep: int, steps_per_rev: int, history_every: int,
+              poincare_a: np.ndarray, history_a: np.ndarray, poincare_b: np.ndarray,
+              history_b: np.ndarray) -> tuple[int, int]:
+    """`_run_point` for two points at once (see `_rk4_pair`); same results as one by one.
+
+    Revolutions run paired at the base step; a point whose revolution proves unstable is
+    redone from its start alone with 2, 4, … 64 times more steps, as in `_run_point`.
+    """
+    wa = np.empty((5, N_STATE))
+    wb = np.empty((5, N_STATE))
+    saved_a = np.empty(N_STATE)
+    saved_b = np.empty(N_STATE)
+    period_a = TWO_PI / oa
+    period_b = TWO_PI / ob
+    ha = period_a / steps_per_rev
+    hb = period_b / steps_per_rev
+    samples_per_rev = steps_per_rev // history_every
+    worst_a = 1
+    worst_b = 1
+    for rev in range(n_transient + n_keep):
+        record = rev >= n_transient
+        row = (rev - n_transient) * samples_per_rev
+        saved_a[:] = sa
+        saved_b[:] = sb
+        t0a = rev * period_a
+        t0b = rev * period_b
+        for i in range(steps_per_rev):
+            _rk4_pair(t0a + i * ha, sa, ha, pa, t0b + i * hb, sb, hb, pb, wa, wb)
+            if record and (i + 1) % history_every == 0:
+                history_a[row + (i + 1) // history_every - 1, :] = sa[:8]
+                history_b[row + (i + 1) // history_every - 1, :] = sb[:8]
+        for state, saved, p, period, history, which in ((sa, saved_a, pa, period_a, history_a, 0),
+                                                        (sb, saved_b, pb, period_b, history_b, 1)):
+            if _finite(state):
+                continue
+            refinement = 1
+            while True:
+                state[:] = saved
+                refinement *= 2
+                steps = steps_per_rev * refinement
+                ok = _revolution(state, p, rev * period, period / steps, steps, history_every * refinement,
+                                 history, row, record, wa)
+                if ok or refinement >= MAX_REFINEMENT:
+                    break
+            if which == 0:
+                worst_a = max(worst_a, refinement)
+            else:
+                worst_b = max(worst_b, refinement)
+        if record:
+            poincare_a[rev - n_transient, :] = sa[:8]
+            poincare_b[rev - n_transient, :] = sb[:8]
+    return worst_a, worst_b
+
+
 @njit(cache=True, parallel=True, error_model="numpy")
 def _run_points(states: np.ndarray, ps: np.ndarray, omegas: np.ndarray, n_transient: int, n_keep: int,
                 steps_per_rev: int, history_every: int, poincare: np.ndarray, history: np.ndarray,
                 refinement: np.ndarray) -> None:
-    for j in prange(omegas.shape[0]):
-        refinement[j] = _run_point(states[j], ps[j], omegas[j], n_transient, n_keep, steps_per_rev,
-                                   history_every, poincare[j], history[j])
+    """All points, two at a time per thread (`_run_pair`); an odd last point alone."""
+    n = omegas.shape[0]
+    for pair in prange((n + 1) // 2):
+        a = 2 * pair
+        if a + 1 < n:
+            ra, rb = _run_pair(states[a], ps[a], omegas[a], states[a + 1], ps[a + 1], omegas[a + 1],
+                               n_transient, n_keep, steps_per_rev, history_every,
+                               poincare[a], history[a], poincare[a + 1], history[a + 1])
+            refinement[a] = ra
+            refinement[a + 1] = rb
+        else:
+            refinement[a] = _run_point(states[a], ps[a], omegas[a], n_transient, n_keep, steps_per_rev,
+                                       history_every, poincare[a], history[a])
 
 
 # --- running -----------------------------------------------------------------------------
