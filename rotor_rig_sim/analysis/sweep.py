@@ -49,7 +49,7 @@ TWO_PI = 2.0 * math.pi
 MAX_REFINEMENT = 64
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _revolution(state: np.ndarray, p: np.ndarray, t0: float, h: float, steps: int, every: int,
                 history: np.ndarray, row: int, record: bool, work: np.ndarray) -> bool:
     """One revolution of `steps` RK4 steps from t0; False if the state left the finite range."""
@@ -63,7 +63,7 @@ def _revolution(state: np.ndarray, p: np.ndarray, t0: float, h: float, steps: in
     return True
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _run_point(state: np.ndarray, p: np.ndarray, omega: float, n_transient: int, n_keep: int,
                steps_per_rev: int, history_every: int, poincare: np.ndarray, history: np.ndarray) -> int:
     """Integrate one sweep point; returns the largest step refinement any revolution needed.
@@ -95,7 +95,7 @@ def _run_point(state: np.ndarray, p: np.ndarray, omega: float, n_transient: int,
     return worst
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _rk4_pair(ta: float, sa: np.ndarray, ha: float, pa: np.ndarray, tb: float, sb: np.ndarray, hb: float,
               pb: np.ndarray, wa: np.ndarray, wb: np.ndarray) -> None:
     """One RK4 step of each of two independent points, stage by stage.
@@ -106,6 +106,8 @@ def _rk4_pair(ta: float, sa: np.ndarray, ha: float, pa: np.ndarray, tb: float, s
     leaves idle.
     """
     n = sa.shape[0]
+    ha6 = ha / 6.0
+    hb6 = hb / 6.0
     rhs(ta, sa, pa, wa[0])
     rhs(tb, sb, pb, wb[0])
     for i in range(n):
@@ -124,11 +126,11 @@ def _rk4_pair(ta: float, sa: np.ndarray, ha: float, pa: np.ndarray, tb: float, s
     rhs(ta + ha, wa[4], pa, wa[3])
     rhs(tb + hb, wb[4], pb, wb[3])
     for i in range(n):
-        sa[i] += ha * (wa[0, i] + 2.0 * wa[1, i] + 2.0 * wa[2, i] + wa[3, i]) / 6.0
-        sb[i] += hb * (wb[0, i] + 2.0 * wb[1, i] + 2.0 * wb[2, i] + wb[3, i]) / 6.0
+        sa[i] += ha6 * (wa[0, i] + 2.0 * wa[1, i] + 2.0 * wa[2, i] + wa[3, i])
+        sb[i] += hb6 * (wb[0, i] + 2.0 * wb[1, i] + 2.0 * wb[2, i] + wb[3, i])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _finite(state: np.ndarray) -> bool:
     for i in range(N_STATE):
         if not math.isfinite(state[i]):
@@ -136,7 +138,7 @@ def _finite(state: np.ndarray) -> bool:
     return True
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _run_pair(sa: np.ndarray, pa: np.ndarray, oa: float, sb: np.ndarray, pb: np.ndarray, ob: float,
               n_transient: int, n_keep: int, steps_per_rev: int, history_every: int,
               poincare_a: np.ndarray, history_a: np.ndarray, poincare_b: np.ndarray,
@@ -192,7 +194,7 @@ def _run_pair(sa: np.ndarray, pa: np.ndarray, oa: float, sb: np.ndarray, pb: np.
     return worst_a, worst_b
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
+@njit(cache=True, parallel=True, error_model="numpy", fastmath={"contract"})
 def _run_points(states: np.ndarray, ps: np.ndarray, omegas: np.ndarray, n_transient: int, n_keep: int,
                 steps_per_rev: int, history_every: int, poincare: np.ndarray, history: np.ndarray,
                 refinement: np.ndarray) -> None:

@@ -14,7 +14,7 @@ from numba import njit
 HALF_PI = 0.5 * math.pi
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def short_bearing_force_nd(x: float, y: float, u_x: float, u_y: float) -> tuple[float, float]:
     """Nondimensional short-bearing (Capone) oil-film force on the journal, without ρ.
 
@@ -30,7 +30,7 @@ def short_bearing_force_nd(x: float, y: float, u_x: float, u_y: float) -> tuple[
     return _short_bearing_scaled(x, y, u_x, u_y, 1.0 / math.sqrt(u_x * u_x + u_y * u_y))
 
 
-@njit(cache=True, error_model="numpy", inline="always")
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
 def _short_bearing_scaled(x: float, y: float, u_x: float, u_y: float, inv_rho: float) -> tuple[float, float]:
     """`short_bearing_force_nd` given 1/ρ; written for few divisions (one per call here,
     one square root, one arctangent) since it is most of the right-hand side's cost."""
@@ -53,7 +53,7 @@ def _short_bearing_scaled(x: float, y: float, u_x: float, u_y: float, inv_rho: f
     return gx, gy
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def short_bearing_force_nd_full(x: float, y: float, xp: float, yp: float) -> tuple[float, float]:
     """Nondimensional oil-film force (fx, fy) of model.md, with x' = dx/dτ, τ = ωt."""
     u_x = x - 2.0 * yp
@@ -65,7 +65,7 @@ def short_bearing_force_nd_full(x: float, y: float, xp: float, yp: float) -> tup
     return rho * gx, rho * gy
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def oil_film_force(
     pos_x: float, pos_y: float, vel_x: float, vel_y: float, omega: float,
     film_coefficient: float, clearance: float,
@@ -119,7 +119,7 @@ def oil_film_force(
 SLIP_VELOCITY_M_S = 0.01
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def rub_force(
     pos_x: float, pos_y: float, vel_x: float, vel_y: float, omega: float,
     clearance: float, stiffness: float, friction: float, disk_radius: float,
@@ -147,7 +147,7 @@ def rub_force(
     return -normal * nx + tangential * ny, -normal * ny - tangential * nx
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def unbalance_force(
     mass_eccentricity: float, theta: float, omega: float, omega_dot: float,
 ) -> tuple[float, float]:
@@ -155,7 +155,7 @@ def unbalance_force(
     return unbalance_force_cs(mass_eccentricity, math.cos(theta), math.sin(theta), omega, omega_dot)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def unbalance_force_cs(mass_eccentricity: float, c: float, s: float, omega: float,
                        omega_dot: float) -> tuple[float, float]:
     """`unbalance_force` given c = cos(θ + φ), s = sin(θ + φ)."""

@@ -46,7 +46,7 @@ STAT_REJECTED = 1
 STAT_FORCED = 2  # steps accepted at the minimum step size without meeting the tolerance
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _error_norm(y0: np.ndarray, y1: np.ndarray, err: np.ndarray, clearance: float, omega: float,
                 tolerance: float) -> float:
     """RMS of the local error scaled by tolerance·(C + |x|) for positions, ·C·ω for velocities."""
@@ -60,7 +60,7 @@ def _error_norm(y0: np.ndarray, y1: np.ndarray, err: np.ndarray, clearance: floa
     return math.sqrt(total / 17.0)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _sample_at_step(out: np.ndarray, state: np.ndarray, t0: float, sample_dt: float,
                     n_samples: int, next_sample: int, t: float) -> int:
     """Write `state` into every sample slot that falls exactly at time t; the next slot."""
@@ -70,7 +70,7 @@ def _sample_at_step(out: np.ndarray, state: np.ndarray, t0: float, sample_dt: fl
     return next_sample
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples: int,
                       p: np.ndarray, h: float, tolerance: float, max_step: float,
                       out: np.ndarray, stats: np.ndarray, max_steps: int = -1) -> float:
@@ -174,11 +174,12 @@ def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples:
     return h
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def rk4_step(t: float, state: np.ndarray, h: float, p: np.ndarray, k1: np.ndarray, k2: np.ndarray,
              k3: np.ndarray, k4: np.ndarray, tmp: np.ndarray) -> None:
     """One classical RK4 step of length h, in place."""
     n = state.shape[0]
+    h6 = h / 6.0
     rhs(t, state, p, k1)
     for i in range(n):
         tmp[i] = state[i] + 0.5 * h * k1[i]
@@ -190,7 +191,7 @@ def rk4_step(t: float, state: np.ndarray, h: float, p: np.ndarray, k1: np.ndarra
         tmp[i] = state[i] + h * k3[i]
     rhs(t + h, tmp, p, k4)
     for i in range(n):
-        state[i] += h * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) / 6.0
+        state[i] += h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
 # ROS34PW2 (Rang & Angermann 2005): a 4-stage, order-3 L-stable Rosenbrock-W method with an
@@ -234,7 +235,7 @@ T_M = tuple(float(v) for v in _TM)
 T_E = tuple(float(v) for v in _TE)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _invert(m: np.ndarray, work: np.ndarray, inverse: np.ndarray) -> None:
     """inverse = m⁻¹ (8×8) by Gauss–Jordan elimination with partial pivoting on [m | I].
 
@@ -268,7 +269,7 @@ def _invert(m: np.ndarray, work: np.ndarray, inverse: np.ndarray) -> None:
             inverse[i, j] = work[i, n + j]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _stage_solve(inverse: np.ndarray, d_pos: np.ndarray, hg: float, r: np.ndarray,
                  k: np.ndarray, tmp8: np.ndarray) -> None:
     """k = (I − hγJ)⁻¹ r for J = [[0, I], [A, B]] via the 8×8 Schur complement S:
@@ -287,7 +288,7 @@ def _stage_solve(inverse: np.ndarray, d_pos: np.ndarray, hg: float, r: np.ndarra
     k[THETA] = r[THETA]
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_samples: int,
                             p: np.ndarray, h: float, tolerance: float, max_step: float,
                             out: np.ndarray, stats: np.ndarray, max_steps: int = -1) -> float:

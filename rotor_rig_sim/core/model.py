@@ -104,7 +104,7 @@ def set_speed_profile(p: np.ndarray, omega_start: float, t_start: float, omega_t
     p[P_RAMP] = ramp_rad_s2 if ramp_rad_s2 > 0.0 else math.inf
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def speed_at(t: float, p: np.ndarray) -> tuple[float, float]:
     """Shaft speed ω (rad/s) and acceleration ω̇ (rad/s²) at time t."""
     w0 = p[P_OMEGA_START]
@@ -124,7 +124,7 @@ def speed_at(t: float, p: np.ndarray) -> tuple[float, float]:
     return w, -rate
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def station_force(i: int, x: float, y: float, vx: float, vy: float, omega: float,
                   p: np.ndarray) -> tuple[float, float]:
     """The state-dependent force on station i (N): its support at A/D, rub at B/C.
@@ -144,7 +144,7 @@ def station_force(i: int, x: float, y: float, vx: float, vy: float, omega: float
                      p[P_DISK_RADIUS])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def rhs(t: float, s: np.ndarray, p: np.ndarray, ds: np.ndarray) -> None:
     """ds = d(state)/dt for state s at time t (model.md, dimensional form).
 
@@ -207,7 +207,7 @@ def rhs(t: float, s: np.ndarray, p: np.ndarray, ds: np.ndarray) -> None:
     ds[THETA] = omega
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def acceleration_jacobian(t: float, s: np.ndarray, p: np.ndarray, d_pos: np.ndarray,
                           d_vel: np.ndarray) -> None:
     """∂(accelerations)/∂(positions) and ∂/∂(velocities), both 8×8, at state s.
