@@ -16,6 +16,7 @@ circle's vector at the first sample (in orders: at the keyphasor), from +x towar
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property, lru_cache
 
 import math
 
@@ -57,9 +58,12 @@ class FullSpectrum:
     resolution: float
     unit: str
 
-    @property
+    @cached_property
     def amplitude_um(self) -> np.ndarray:
-        return np.abs(self.coefficients)
+        """|c_k| (µm), computed once per spectrum (features read it many times)."""
+        amplitude = np.abs(self.coefficients)
+        amplitude.flags.writeable = False
+        return amplitude
 
     def index(self, frequency: float) -> int:
         """Index of the bin nearest `frequency`."""
@@ -98,20 +102,21 @@ class FullSpectrum:
         """Hann-window interpolation: Grandke's ratio for frequency, main-lobe energy for amplitude."""
         amp = self.amplitude_um
         n = amp.shape[0]
-        left = amp[k - 1] if k > 0 else 0.0
-        right = amp[k + 1] if k < n - 1 else 0.0
-        peak = amp[k]
+        left = float(amp[k - 1]) if k > 0 else 0.0
+        right = float(amp[k + 1]) if k < n - 1 else 0.0
+        peak = float(amp[k])
         delta = 0.0
         if peak > 0.0:
             alpha = max(left, right) / peak
-            delta = float(np.clip((2.0 * alpha - 1.0) / (alpha + 1.0), 0.0, 1.0))
+            delta = min(max((2.0 * alpha - 1.0) / (alpha + 1.0), 0.0), 1.0)
             if left > right:
                 delta = -delta
-        lobe = self.coefficients[max(k - 2, 0):min(k + 3, n)]
-        energy = float(np.sum(lobe.real ** 2 + lobe.imag ** 2))
+        energy = 0.0
+        for j in range(max(k - 2, 0), min(k + 3, n)):
+            energy += float(amp[j]) ** 2
         return Line(frequency=float(self.frequency[k] + delta * self.resolution),
-                    amplitude_um=float(np.sqrt(energy / _HANN_ENBW_BINS)),
-                    peak_bin_um=float(peak))
+                    amplitude_um=math.sqrt(energy / _HANN_ENBW_BINS),
+                    peak_bin_um=peak)
 
     def energy(self, mask: np.ndarray) -> float:
         """Sum of |c|² over the bins in `mask` (µm², for ratios: the window's ENBW cancels)."""
@@ -125,8 +130,23 @@ class FullSpectrum:
 
 
 def hann(n: int) -> np.ndarray:
-    """Periodic Hann window (exact on-bin amplitude after dividing by its sum)."""
-    return 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)
+    """Periodic Hann window (exact on-bin amplitude after dividing by its sum); read-only,
+    cached per length (the pipeline asks for the same few lengths every assessment)."""
+    return _hann(int(n))[0]
+
+
+@lru_cache(maxsize=64)
+def _hann(n: int) -> tuple[np.ndarray, float]:
+    window = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)
+    window.flags.writeable = False
+    return window, float(window.sum())
+
+
+@lru_cache(maxsize=64)
+def _shifted_frequencies(n: int, step: float) -> np.ndarray:
+    frequency = np.fft.fftshift(np.fft.fftfreq(n, d=step))
+    frequency.flags.writeable = False
+    return frequency
 
 
 def full_spectrum(x_um: np.ndarray, y_um: np.ndarray, step: float, unit: str) -> FullSpectrum:
@@ -141,11 +161,11 @@ def full_spectrum(x_um: np.ndarray, y_um: np.ndarray, step: float, unit: str) ->
         unit: `"Hz"` or `"order"`.
     """
     n = x_um.shape[0]
-    w = hann(n)
+    w, w_sum = _hann(int(n))
     z = x_um + 1j * y_um
-    z = z - np.dot(w, z) / w.sum()
-    c = np.fft.fftshift(np.fft.fft(z * w)) / w.sum()
-    f = np.fft.fftshift(np.fft.fftfreq(n, d=step))
+    z = z - np.dot(w, z) / w_sum
+    c = np.fft.fftshift(np.fft.fft(z * w)) / w_sum
+    f = _shifted_frequencies(int(n), float(step))
     return FullSpectrum(frequency=f, coefficients=c, resolution=1.0 / (n * step), unit=unit)
 
 
