@@ -37,6 +37,8 @@ D1, D3, D4, D5, D6, D7 = (-12715105075.0 / 11282082432.0, 87487479700.0 / 327004
                           -1453857185.0 / 822651844.0, 69997945.0 / 29380423.0)
 
 MIN_STEP_S = 1e-10
+PI_BETA = 0.08                 # DP5 PI step control: err^(−α) · err_old^β
+PI_ALPHA = 0.2 - 0.75 * PI_BETA
 VELOCITY_SCALE_MIN_RAD_S = 50.0
 
 STAT_STEPS = 0
@@ -44,7 +46,7 @@ STAT_REJECTED = 1
 STAT_FORCED = 2  # steps accepted at the minimum step size without meeting the tolerance
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _error_norm(y0: np.ndarray, y1: np.ndarray, err: np.ndarray, clearance: float, omega: float,
                 tolerance: float) -> float:
     """RMS of the local error scaled by tolerance·(C + |x|) for positions, ·C·ω for velocities."""
@@ -58,7 +60,7 @@ def _error_norm(y0: np.ndarray, y1: np.ndarray, err: np.ndarray, clearance: floa
     return math.sqrt(total / 17.0)
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _sample_at_step(out: np.ndarray, state: np.ndarray, t0: float, sample_dt: float,
                     n_samples: int, next_sample: int, t: float) -> int:
     """Write `state` into every sample slot that falls exactly at time t; the next slot."""
@@ -68,7 +70,7 @@ def _sample_at_step(out: np.ndarray, state: np.ndarray, t0: float, sample_dt: fl
     return next_sample
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples: int,
                       p: np.ndarray, h: float, tolerance: float, max_step: float,
                       out: np.ndarray, stats: np.ndarray, max_steps: int = -1) -> float:
@@ -88,12 +90,15 @@ def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples:
     t_end = t0 + n_samples * sample_dt
     next_sample = 0
     taken = 0
+    error_old = 1e-4      # PI step control (Gustafsson; Hairer & Wanner's DOPRI5 settings)
+    rejected = False
     rhs(t, state, p, k1)
     while True:
         next_sample = _sample_at_step(out, state, t0, sample_dt, n_samples, next_sample, t)
         if t >= t_end - 1e-15:
             break
         h = min(h, max_step, t_end - t)
+        rejected = False
         while True:
             for i in range(n):
                 tmp[i] = state[i] + h * A21 * k1[i]
@@ -130,10 +135,11 @@ def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples:
                     stats[STAT_FORCED] += 1
                 break
             stats[STAT_REJECTED] += 1
+            rejected = True
             if not finite and h <= MIN_STEP_S:
                 raise FloatingPointError("non-finite state at the minimum step size")
             if finite:
-                h = max(MIN_STEP_S, h * max(0.1, 0.9 * error ** -0.2))
+                h = max(MIN_STEP_S, h * max(0.1, 0.9 * error ** -PI_ALPHA))
             else:
                 h = max(MIN_STEP_S, 0.1 * h)
         # Dense output for the samples inside (t, t + h].
@@ -154,20 +160,26 @@ def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples:
             k1[i] = k7[i]
         stats[STAT_STEPS] += 1
         taken += 1
-        if error > 0.0:
-            h = h * min(5.0, max(0.2, 0.9 * error ** -0.2))
-        else:
-            h = h * 5.0
+        # PI control: where the step is limited by stability (a stiff mode at the edge of
+        # the explicit method's region), the error oscillates from step to step; the
+        # integral term damps that, and about a third of all steps were rejections without it.
+        error = max(error, 1e-4)
+        factor = min(5.0, max(0.2, 0.9 * error ** -PI_ALPHA * error_old ** PI_BETA))
+        if rejected:
+            factor = min(factor, 1.0)
+        h = h * factor
+        error_old = error
         if max_steps >= 0 and taken >= max_steps and t < t_end - 1e-15:
             return -1.0
     return h
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def rk4_step(t: float, state: np.ndarray, h: float, p: np.ndarray, k1: np.ndarray, k2: np.ndarray,
              k3: np.ndarray, k4: np.ndarray, tmp: np.ndarray) -> None:
     """One classical RK4 step of length h, in place."""
     n = state.shape[0]
+    h6 = h / 6.0
     rhs(t, state, p, k1)
     for i in range(n):
         tmp[i] = state[i] + 0.5 * h * k1[i]
@@ -179,7 +191,7 @@ def rk4_step(t: float, state: np.ndarray, h: float, p: np.ndarray, k1: np.ndarra
         tmp[i] = state[i] + h * k3[i]
     rhs(t + h, tmp, p, k4)
     for i in range(n):
-        state[i] += h * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]) / 6.0
+        state[i] += h6 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i])
 
 
 # ROS34PW2 (Rang & Angermann 2005): a 4-stage, order-3 L-stable Rosenbrock-W method with an
@@ -197,73 +209,86 @@ RW_C2 = RW_A21
 RW_C3 = RW_A31 + RW_A32
 
 
-@njit(cache=True, error_model="numpy")
-def _lu_factor(m: np.ndarray, pivot: np.ndarray) -> None:
-    """In-place LU factorisation with partial pivoting of a small dense matrix."""
-    n = m.shape[0]
+def _transformed_tableau():
+    """ROS34PW2 in the variables u_i = Σ_j Γ_ij k_j (Hairer & Wanner II, IV.7, eq. 7.25):
+    (I − hγJ) u_i = hγ f(y + Σ a_ij u_j) + γ Σ c_ij u_j — no Jacobian-vector products.
+
+    Returns (a, c, m, e): a = αΓ⁻¹, c = diag(1/γ) − Γ⁻¹, m = bΓ⁻¹, e = (b − b̂)Γ⁻¹.
+    """
+    g = RW_GAMMA
+    gamma = np.array([[g, 0, 0, 0], [RW_G21, g, 0, 0], [RW_G31, RW_G32, g, 0],
+                      [RW_G41, RW_G42, RW_G43, g]])
+    alpha = np.array([[0, 0, 0, 0], [RW_A21, 0, 0, 0], [RW_A31, RW_A32, 0, 0], [0, 0, 1.0, 0]])
+    inverse = np.linalg.inv(gamma)
+    return (alpha @ inverse, np.diag(np.full(4, 1.0 / g)) - inverse, np.array(RW_B) @ inverse,
+            np.array(RW_E) @ inverse)
+
+
+_TA, _TC, _TM, _TE = _transformed_tableau()
+T_A21 = float(_TA[1, 0])
+T_A31, T_A32 = float(_TA[2, 0]), float(_TA[2, 1])
+T_A41, T_A42, T_A43 = float(_TA[3, 0]), float(_TA[3, 1]), float(_TA[3, 2])
+T_C21 = float(_TC[1, 0])
+T_C31, T_C32 = float(_TC[2, 0]), float(_TC[2, 1])
+T_C41, T_C42, T_C43 = float(_TC[3, 0]), float(_TC[3, 1]), float(_TC[3, 2])
+T_M = tuple(float(v) for v in _TM)
+T_E = tuple(float(v) for v in _TE)
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _invert(m: np.ndarray, work: np.ndarray, inverse: np.ndarray) -> None:
+    """inverse = m⁻¹ (8×8) by Gauss–Jordan elimination with partial pivoting on [m | I].
+
+    Each elimination updates whole 16-wide rows, independent across columns (vectorised);
+    the four stage solves of a step are then plain matrix-vector products instead of
+    sequential forward and back substitutions (4 × 160 ns → 4 × ~30 ns).
+    """
+    n = 8
+    for i in range(n):
+        for j in range(n):
+            work[i, j] = m[i, j]
+            work[i, n + j] = 1.0 if i == j else 0.0
     for col in range(n):
         best = col
         for row in range(col + 1, n):
-            if abs(m[row, col]) > abs(m[best, col]):
+            if abs(work[row, col]) > abs(work[best, col]):
                 best = row
-        pivot[col] = best
         if best != col:
-            for k in range(n):
-                m[col, k], m[best, k] = m[best, k], m[col, k]
-        inv = 1.0 / m[col, col]
-        for row in range(col + 1, n):
-            m[row, col] *= inv
-            factor = m[row, col]
-            for k in range(col + 1, n):
-                m[row, k] -= factor * m[col, k]
-
-
-@njit(cache=True, error_model="numpy")
-def _lu_solve(m: np.ndarray, pivot: np.ndarray, b: np.ndarray) -> None:
-    """Solve m x = b in place, m from _lu_factor."""
-    n = m.shape[0]
+            for k in range(2 * n):
+                work[col, k], work[best, k] = work[best, k], work[col, k]
+        inv = 1.0 / work[col, col]
+        for k in range(2 * n):
+            work[col, k] *= inv
+        for row in range(n):
+            if row != col:
+                factor = work[row, col]
+                for k in range(2 * n):
+                    work[row, k] -= factor * work[col, k]
     for i in range(n):
-        j = pivot[i]
-        if j != i:
-            b[i], b[j] = b[j], b[i]
-    for i in range(n):
-        for k in range(i):
-            b[i] -= m[i, k] * b[k]
-    for i in range(n - 1, -1, -1):
-        for k in range(i + 1, n):
-            b[i] -= m[i, k] * b[k]
-        b[i] /= m[i, i]
+        for j in range(n):
+            inverse[i, j] = work[i, n + j]
 
 
-@njit(cache=True, error_model="numpy")
-def _stage_solve(lu: np.ndarray, pivot: np.ndarray, d_pos: np.ndarray, hg: float, r: np.ndarray,
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _stage_solve(inverse: np.ndarray, d_pos: np.ndarray, hg: float, r: np.ndarray,
                  k: np.ndarray, tmp8: np.ndarray) -> None:
-    """k = (I − hγJ)⁻¹ r for J = [[0, I], [A, B]] via the 8×8 Schur complement."""
+    """k = (I − hγJ)⁻¹ r for J = [[0, I], [A, B]] via the 8×8 Schur complement S:
+    k_vel = S⁻¹ (r_vel + hγ A r_pos), k_pos = r_pos + hγ k_vel, with S⁻¹ = `inverse`."""
     for i in range(8):
-        acc = r[8 + i]
+        acc = 0.0
         for j in range(8):
-            acc += hg * d_pos[i, j] * r[j]
-        tmp8[i] = acc
-    _lu_solve(lu, pivot, tmp8)
+            acc += d_pos[i, j] * r[j]
+        tmp8[i] = r[8 + i] + hg * acc
     for i in range(8):
-        k[8 + i] = tmp8[i]
-        k[i] = r[i] + hg * tmp8[i]
+        acc = 0.0
+        for j in range(8):
+            acc += inverse[i, j] * tmp8[j]
+        k[8 + i] = acc
+        k[i] = r[i] + hg * acc
     k[THETA] = r[THETA]
 
 
-@njit(cache=True, error_model="numpy")
-def _jacobian_times(d_pos: np.ndarray, d_vel: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
-    """out = J v for J = [[0, I], [A, B]] (θ row zero)."""
-    for i in range(8):
-        out[i] = v[8 + i]
-        acc = 0.0
-        for j in range(8):
-            acc += d_pos[i, j] * v[j] + d_vel[i, j] * v[8 + j]
-        out[8 + i] = acc
-    out[THETA] = 0.0
-
-
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_samples: int,
                             p: np.ndarray, h: float, tolerance: float, max_step: float,
                             out: np.ndarray, stats: np.ndarray, max_steps: int = -1) -> float:
@@ -277,10 +302,10 @@ def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_sa
     n = N_STATE
     f0 = np.empty(n); f1 = np.empty(n); fs = np.empty(n)
     k1 = np.empty(n); k2 = np.empty(n); k3 = np.empty(n); k4 = np.empty(n)
-    y1 = np.empty(n); ys = np.empty(n); r = np.empty(n); jv = np.empty(n); g = np.empty(n)
+    y1 = np.empty(n); ys = np.empty(n); r = np.empty(n)
     err = np.empty(n); tmp8 = np.empty(8)
     d_pos = np.empty((8, 8)); d_vel = np.empty((8, 8)); lu = np.empty((8, 8))
-    pivot = np.empty(8, dtype=np.int64)
+    inverse = np.empty((8, 8)); work = np.empty((8, 16))
     clearance = p[P_CLEARANCE]
     t = t0
     t_end = t0 + n_samples * sample_dt
@@ -299,42 +324,33 @@ def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_sa
                 for j in range(8):
                     lu[i, j] = -hg * d_vel[i, j] - hg * hg * d_pos[i, j]
                 lu[i, i] += 1.0
-            _lu_factor(lu, pivot)
-            # Stage 1
+            _invert(lu, work, inverse)
+            # Stages in the transformed variables u_i (k1..k4 hold u1..u4).
             for i in range(n):
-                r[i] = h * f0[i]
-            _stage_solve(lu, pivot, d_pos, hg, r, k1, tmp8)
-            # Stage 2
+                r[i] = hg * f0[i]
+            _stage_solve(inverse, d_pos, hg, r, k1, tmp8)
             for i in range(n):
-                ys[i] = state[i] + RW_A21 * k1[i]
-                g[i] = RW_G21 * k1[i]
+                ys[i] = state[i] + T_A21 * k1[i]
             rhs(t + RW_C2 * h, ys, p, fs)
-            _jacobian_times(d_pos, d_vel, g, jv)
             for i in range(n):
-                r[i] = h * (fs[i] + jv[i])
-            _stage_solve(lu, pivot, d_pos, hg, r, k2, tmp8)
-            # Stage 3
+                r[i] = hg * fs[i] + RW_GAMMA * (T_C21 * k1[i])
+            _stage_solve(inverse, d_pos, hg, r, k2, tmp8)
             for i in range(n):
-                ys[i] = state[i] + RW_A31 * k1[i] + RW_A32 * k2[i]
-                g[i] = RW_G31 * k1[i] + RW_G32 * k2[i]
+                ys[i] = state[i] + T_A31 * k1[i] + T_A32 * k2[i]
             rhs(t + RW_C3 * h, ys, p, fs)
-            _jacobian_times(d_pos, d_vel, g, jv)
             for i in range(n):
-                r[i] = h * (fs[i] + jv[i])
-            _stage_solve(lu, pivot, d_pos, hg, r, k3, tmp8)
-            # Stage 4 (α43 = 1: evaluated at y + k3, t + h)
+                r[i] = hg * fs[i] + RW_GAMMA * (T_C31 * k1[i] + T_C32 * k2[i])
+            _stage_solve(inverse, d_pos, hg, r, k3, tmp8)
             for i in range(n):
-                ys[i] = state[i] + k3[i]
-                g[i] = RW_G41 * k1[i] + RW_G42 * k2[i] + RW_G43 * k3[i]
+                ys[i] = state[i] + T_A41 * k1[i] + T_A42 * k2[i] + T_A43 * k3[i]
             rhs(t + h, ys, p, fs)
-            _jacobian_times(d_pos, d_vel, g, jv)
             for i in range(n):
-                r[i] = h * (fs[i] + jv[i])
-            _stage_solve(lu, pivot, d_pos, hg, r, k4, tmp8)
+                r[i] = hg * fs[i] + RW_GAMMA * (T_C41 * k1[i] + T_C42 * k2[i] + T_C43 * k3[i])
+            _stage_solve(inverse, d_pos, hg, r, k4, tmp8)
             finite = True
             for i in range(n):
-                y1[i] = state[i] + RW_B[0] * k1[i] + RW_B[1] * k2[i] + RW_B[2] * k3[i] + RW_B[3] * k4[i]
-                err[i] = RW_E[0] * k1[i] + RW_E[1] * k2[i] + RW_E[2] * k3[i] + RW_E[3] * k4[i]
+                y1[i] = state[i] + T_M[0] * k1[i] + T_M[1] * k2[i] + T_M[2] * k3[i] + T_M[3] * k4[i]
+                err[i] = T_E[0] * k1[i] + T_E[1] * k2[i] + T_E[2] * k3[i] + T_E[3] * k4[i]
                 if not math.isfinite(y1[i]):
                     finite = False
             if finite:

@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 
 from rotor_rig_sim.core.config import RigConfig
-from rotor_rig_sim.core.forces import oil_film_force, rub_force, unbalance_force
+from rotor_rig_sim.core.forces import oil_film_force, rub_force, unbalance_force_cs
 
 N_STATE = 17
 THETA = 16
@@ -46,7 +46,9 @@ P_ROLLING = 42        # 2 flags, supports A and D: 1.0 rolling-element, 0.0 oil 
 P_SUPPORT_K = 44      # rolling-support stiffness kx_A, ky_A, kx_D, ky_D, N/m
 P_SUPPORT_C = 48      # rolling-support damping cx_A, cy_A, cx_D, cy_D, N s/m
 P_LOAD = 52           # constant external force Fx_A..Fx_D, Fy_A..Fy_D, N (static loads + preload)
-N_PARAMS = 60
+P_PHASE_CS = 60       # cos φ_B, sin φ_B, cos φ_C, sin φ_C (derived from P_PHASE_*)
+P_INV_MASS = 64       # 1 / mass of the 4 stations, 1/kg (derived from P_MASS)
+N_PARAMS = 68
 
 
 def build_parameters(config: RigConfig, *, disk1_eccentricity_m: float, disk2_eccentricity_m: float,
@@ -76,6 +78,10 @@ def build_parameters(config: RigConfig, *, disk1_eccentricity_m: float, disk2_ec
     p[P_MB_C] = config.mass_kg[2] * disk2_eccentricity_m
     p[P_PHASE_B] = math.radians(config.unbalance_phase_deg["disk_b"])
     p[P_PHASE_C] = math.radians(config.unbalance_phase_deg["disk_c"])
+    for j in range(2):
+        p[P_PHASE_CS + 2 * j] = math.cos(p[P_PHASE_B + j])
+        p[P_PHASE_CS + 2 * j + 1] = math.sin(p[P_PHASE_B + j])
+    p[P_INV_MASS:P_INV_MASS + 4] = 1.0 / p[P_MASS:P_MASS + 4]
     p[P_GRAVITY] = config.gravity_m_per_s2
     p[P_DISK_RADIUS] = config.rub.disk_radius_m
     for j, support in enumerate(config.supports):
@@ -98,7 +104,7 @@ def set_speed_profile(p: np.ndarray, omega_start: float, t_start: float, omega_t
     p[P_RAMP] = ramp_rad_s2 if ramp_rad_s2 > 0.0 else math.inf
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def speed_at(t: float, p: np.ndarray) -> tuple[float, float]:
     """Shaft speed ω (rad/s) and acceleration ω̇ (rad/s²) at time t."""
     w0 = p[P_OMEGA_START]
@@ -118,28 +124,7 @@ def speed_at(t: float, p: np.ndarray) -> tuple[float, float]:
     return w, -rate
 
 
-@njit(cache=True, error_model="numpy")
-def _station_acceleration(s: np.ndarray, p: np.ndarray, i: int, fx: float, fy: float,
-                          ds: np.ndarray) -> None:
-    """Newton's law for station i given its state-dependent force (fx, fy): fills ds.
-
-    Shaft, station damping, gravity and the constant external load act here.
-    """
-    kx = 0.0
-    ky = 0.0
-    for j in range(4):
-        kij = p[P_K + 4 * i + j]
-        kx += kij * s[j]
-        ky += kij * s[4 + j]
-    mass = p[P_MASS + i]
-    c = p[P_DAMP + i]
-    ds[i] = s[8 + i]
-    ds[4 + i] = s[12 + i]
-    ds[8 + i] = (fx + p[P_LOAD + i] - c * s[8 + i] - kx) / mass
-    ds[12 + i] = (fy + p[P_LOAD + 4 + i] - mass * p[P_GRAVITY] - c * s[12 + i] - ky) / mass
-
-
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def station_force(i: int, x: float, y: float, vx: float, vy: float, omega: float,
                   p: np.ndarray) -> tuple[float, float]:
     """The state-dependent force on station i (N): its support at A/D, rub at B/C.
@@ -159,28 +144,75 @@ def station_force(i: int, x: float, y: float, vx: float, vy: float, omega: float
                      p[P_DISK_RADIUS])
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def rhs(t: float, s: np.ndarray, p: np.ndarray, ds: np.ndarray) -> None:
-    """ds = d(state)/dt for state s at time t (model.md, dimensional form)."""
+    """ds = d(state)/dt for state s at time t (model.md, dimensional form).
+
+    Written straight-line: every input is read into locals before `ds` is written (the
+    compiler cannot know that ds and s are different arrays, and would reload s after
+    each store), and the four stations' forces are independent, so they overlap.
+    """
     omega, omega_dot = speed_at(t, p)
-    theta = s[THETA]
-    for i in range(4):
-        fx, fy = station_force(i, s[i], s[4 + i], s[8 + i], s[12 + i], omega, p)
-        if i == 1 or i == 2:   # disks: unbalance
-            offset = i - 1
-            ux, uy = unbalance_force(p[P_MB_B + offset], theta + p[P_PHASE_B + offset], omega, omega_dot)
-            fx += ux
-            fy += uy
-        _station_acceleration(s, p, i, fx, fy, ds)
+    x0, x1, x2, x3 = s[0], s[1], s[2], s[3]
+    y0, y1, y2, y3 = s[4], s[5], s[6], s[7]
+    u0, u1, u2, u3 = s[8], s[9], s[10], s[11]
+    v0, v1, v2, v3 = s[12], s[13], s[14], s[15]
+    # One sine and cosine of θ for both disks: cos(θ + φ), sin(θ + φ) by the addition theorem.
+    cos_t = math.cos(s[THETA])
+    sin_t = math.sin(s[THETA])
+    fx0, fy0 = station_force(0, x0, y0, u0, v0, omega, p)
+    fx1, fy1 = station_force(1, x1, y1, u1, v1, omega, p)
+    fx2, fy2 = station_force(2, x2, y2, u2, v2, omega, p)
+    fx3, fy3 = station_force(3, x3, y3, u3, v3, omega, p)
+    mb = p[P_MB_B]
+    if mb != 0.0:   # disks: unbalance (unbalance_force at θ + φ)
+        cp = p[P_PHASE_CS]
+        sp = p[P_PHASE_CS + 1]
+        ux, uy = unbalance_force_cs(mb, cos_t * cp - sin_t * sp, sin_t * cp + cos_t * sp, omega, omega_dot)
+        fx1 += ux
+        fy1 += uy
+    mb = p[P_MB_C]
+    if mb != 0.0:
+        cp = p[P_PHASE_CS + 2]
+        sp = p[P_PHASE_CS + 3]
+        ux, uy = unbalance_force_cs(mb, cos_t * cp - sin_t * sp, sin_t * cp + cos_t * sp, omega, omega_dot)
+        fx2 += ux
+        fy2 += uy
+    # Newton's law per station: shaft, station damping, gravity, constant external load.
+    g = p[P_GRAVITY]
+    k = P_K
+    ax0 = (fx0 + p[P_LOAD] - p[P_DAMP] * u0
+           - (p[k] * x0 + p[k + 1] * x1 + p[k + 2] * x2 + p[k + 3] * x3)) * p[P_INV_MASS]
+    ay0 = (fy0 + p[P_LOAD + 4] - p[P_DAMP] * v0
+           - (p[k] * y0 + p[k + 1] * y1 + p[k + 2] * y2 + p[k + 3] * y3)) * p[P_INV_MASS] - g
+    k = P_K + 4
+    ax1 = (fx1 + p[P_LOAD + 1] - p[P_DAMP + 1] * u1
+           - (p[k] * x0 + p[k + 1] * x1 + p[k + 2] * x2 + p[k + 3] * x3)) * p[P_INV_MASS + 1]
+    ay1 = (fy1 + p[P_LOAD + 5] - p[P_DAMP + 1] * v1
+           - (p[k] * y0 + p[k + 1] * y1 + p[k + 2] * y2 + p[k + 3] * y3)) * p[P_INV_MASS + 1] - g
+    k = P_K + 8
+    ax2 = (fx2 + p[P_LOAD + 2] - p[P_DAMP + 2] * u2
+           - (p[k] * x0 + p[k + 1] * x1 + p[k + 2] * x2 + p[k + 3] * x3)) * p[P_INV_MASS + 2]
+    ay2 = (fy2 + p[P_LOAD + 6] - p[P_DAMP + 2] * v2
+           - (p[k] * y0 + p[k + 1] * y1 + p[k + 2] * y2 + p[k + 3] * y3)) * p[P_INV_MASS + 2] - g
+    k = P_K + 12
+    ax3 = (fx3 + p[P_LOAD + 3] - p[P_DAMP + 3] * u3
+           - (p[k] * x0 + p[k + 1] * x1 + p[k + 2] * x2 + p[k + 3] * x3)) * p[P_INV_MASS + 3]
+    ay3 = (fy3 + p[P_LOAD + 7] - p[P_DAMP + 3] * v3
+           - (p[k] * y0 + p[k + 1] * y1 + p[k + 2] * y2 + p[k + 3] * y3)) * p[P_INV_MASS + 3] - g
+    ds[0], ds[1], ds[2], ds[3] = u0, u1, u2, u3
+    ds[4], ds[5], ds[6], ds[7] = v0, v1, v2, v3
+    ds[8], ds[9], ds[10], ds[11] = ax0, ax1, ax2, ax3
+    ds[12], ds[13], ds[14], ds[15] = ay0, ay1, ay2, ay3
     ds[THETA] = omega
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def acceleration_jacobian(t: float, s: np.ndarray, p: np.ndarray, d_pos: np.ndarray,
                           d_vel: np.ndarray) -> None:
     """∂(accelerations)/∂(positions) and ∂/∂(velocities), both 8×8, at state s.
 
-    The shaft and damper parts are exact; the station forces are differentiated by central
+    The shaft and damper parts are exact; the station forces are differentiated by forward
     differences (each depends only on its own station's position and velocity). The
     unbalance's dependence on θ is left out: a W-method tolerates an approximate Jacobian.
     """
@@ -200,6 +232,9 @@ def acceleration_jacobian(t: float, s: np.ndarray, p: np.ndarray, d_pos: np.ndar
             continue   # a disk clear of its stator: no force to differentiate
         dx = 1e-7 * clearance
         dv = 1e-7 * clearance * max(omega, 50.0)
+        # Forward differences (5 force evaluations, not 8): a W-method needs only an
+        # approximate Jacobian, and the O(step) error here is ~1e-7 relative.
+        fx0, fy0 = station_force(i, x, y, vx, vy, omega, p)
         for k in range(4):
             step = dx if k < 2 else dv
             e0 = step if k == 0 else 0.0
@@ -207,9 +242,8 @@ def acceleration_jacobian(t: float, s: np.ndarray, p: np.ndarray, d_pos: np.ndar
             e2 = step if k == 2 else 0.0
             e3 = step if k == 3 else 0.0
             fxp, fyp = station_force(i, x + e0, y + e1, vx + e2, vy + e3, omega, p)
-            fxm, fym = station_force(i, x - e0, y - e1, vx - e2, vy - e3, omega, p)
-            gx = (fxp - fxm) / (2.0 * step) * inv_m
-            gy = (fyp - fym) / (2.0 * step) * inv_m
+            gx = (fxp - fx0) / step * inv_m
+            gy = (fyp - fy0) / step * inv_m
             column = i if k % 2 == 0 else 4 + i
             if k < 2:
                 d_pos[i, column] += gx
