@@ -12,7 +12,7 @@ PYTEST_ARGS ?=
 # The venv's scripts first on PATH, so nodes started by tests and demos are ours.
 RUN := env PATH="$(VENV_BIN):$$PATH"
 
-.PHONY: venv test test-fast demo bench paper clean
+.PHONY: venv test test-fast demo bench paper identify clean
 
 venv: $(STAMP)
 
@@ -52,6 +52,12 @@ bench: venv
 
 paper: venv
 	$(RUN) $(VENV)/bin/python -m rotor_rig_sim.tools.paper
+
+# Identify paper_rig's unknown parameters against the paper's statements (issue 9): about an
+# hour on two cores; resumable (out/identify/state.json). IDENTIFY_ARGS: e.g. --budget 0.5.
+IDENTIFY_ARGS ?=
+identify: venv
+	$(RUN) $(VENV)/bin/python -m rotor_rig_sim.tools.identify $(IDENTIFY_ARGS)
 
 clean:
 	rm -rf $(VENV) build install log out .pytest_cache *.egg-info
