@@ -6,17 +6,31 @@ import argparse
 import json
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 from rotor_diagnostics.jobs.executor import ExecutorError, add_executor_arguments, open_executor
 from rotor_rig_sim.tools.identify.report import bands, breakdown, rig_yaml, values_table
 from rotor_rig_sim.tools.identify.search import Search
-from rotor_rig_sim.tools.identify.space import IdentifyConfigError, load_identify_config
+from rotor_rig_sim.tools.identify.space import IdentifyConfigError, Stage, load_identify_config
 from rotor_rig_sim.tools.identify.state import State, StateError, fingerprint
 from rotor_rig_sim.tools.identify.target import paper_target
 
 DESCRIPTION = ("`make identify`: identify paper_rig's unknown parameters against the paper's statements "
                "S1–S12 (seeded differential evolution, coarse to fine, resumable).")
+
+
+def stage_budget(stages: tuple[Stage, ...], budget: float, overrides: list[str]) -> tuple[Stage, ...]:
+    """The stages with their generations scaled by `budget`, then set by STAGE=N overrides.
+
+    Generations do not enter the state's fingerprint: a longer budget resumes a shorter one."""
+    maxiter = {s.name: max(0, round(s.maxiter * budget)) for s in stages}
+    for item in overrides:
+        name, _, count = item.partition("=")
+        if name not in maxiter or not count.isdigit():
+            raise ValueError(f"--maxiter {item!r}: expected STAGE=N with STAGE one of {', '.join(maxiter)}")
+        maxiter[name] = int(count)
+    return tuple(replace(s, maxiter=maxiter[s.name]) for s in stages)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -27,6 +41,8 @@ def main(argv: list[str] | None = None) -> int:
                         help="output directory: state.json (resumable), best_rig.yaml, report.md")
     parser.add_argument("--budget", type=float, default=1.0, metavar="FRACTION",
                         help="scale every stage's generations (e.g. 0.25 for a quarter of the budget)")
+    parser.add_argument("--maxiter", action="append", default=[], metavar="STAGE=N",
+                        help="generations of one stage (after --budget), e.g. fine=2; repeatable")
     parser.add_argument("--overwrite", action="store_true", help="discard a state file of another identification")
     add_executor_arguments(parser)
     args = parser.parse_args(argv)
@@ -35,9 +51,11 @@ def main(argv: list[str] | None = None) -> int:
     except IdentifyConfigError as error:
         print(f"identify: error: {error}", file=sys.stderr)
         return 2
-    if args.budget != 1.0:
-        from dataclasses import replace
-        config.stages = tuple(replace(s, maxiter=max(0, round(s.maxiter * args.budget))) for s in config.stages)
+    try:
+        config.stages = stage_budget(config.stages, args.budget, args.maxiter)
+    except ValueError as error:
+        print(f"identify: error: {error}", file=sys.stderr)
+        return 2
     target = paper_target()
     try:
         state = State(args.out, fingerprint(config, target), overwrite=args.overwrite)

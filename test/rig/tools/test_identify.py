@@ -169,3 +169,12 @@ def test_cli_rejects_a_bad_config(tmp_path, capsys):
     bad.write_text("rig: paper_rig.yaml\nparameters: {}\nstages: []\n")
     assert main(["--config", str(bad), "--out", str(tmp_path / "out")]) == 2
     assert "parameters" in capsys.readouterr().err
+
+
+def test_stage_budget_scales_and_overrides_generations():
+    from rotor_rig_sim.tools.identify.cli import stage_budget
+    stages = load_identify_config().stages
+    scaled = stage_budget(stages, 0.5, ["fine=1"])
+    assert [s.maxiter for s in scaled] == [round(stages[0].maxiter * 0.5), 1]
+    with pytest.raises(ValueError, match="STAGE=N"):
+        stage_budget(stages, 1.0, ["nosuch=3"])
