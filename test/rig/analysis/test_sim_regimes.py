@@ -59,10 +59,15 @@ def test_paper_rig_period_one_at_low_speed(paper_rig, paper_sweep):
 def test_paper_rig_forward_half_speed_whirl_in_the_middle_band(paper_sweep):
     one_x, f_sub, a_sub = lines(paper_sweep, 1)
     ratio = f_sub / (750.0 / (2 * math.pi))
-    assert 0.42 < ratio < 0.5
+    # paper_rig as identified (issue 9): the whirl locks at exactly ½X in its P2 band (the
+    # paper's P2 418–520 rad/s), so ½X itself is allowed
+    assert 0.42 < ratio <= 0.5 + 1e-9
     assert a_sub > 2 * one_x
 
 
+@pytest.mark.xfail(strict=True, reason="paper_rig as identified (issue 9) trades the whip lock (S5) for the "
+                   "P2 band and the b3 trends: its line follows the speed at ≈ 0.47X up to 1400 rad/s "
+                   "(docs/identification.md)")
 def test_paper_rig_whip_locks_near_the_first_natural_frequency_while_1x_rises(paper_rig, paper_sweep):
     first_hz = linear.rigid_support_frequencies_hz(paper_rig)[0]
     whip = [lines(paper_sweep, j) for j in (2, 3, 4)]

@@ -240,10 +240,12 @@ def test_bad_settings_are_sweep_errors(paper_rig, live, kwargs, message):
 
 
 def test_the_paper_rig_is_period_one_below_the_threshold_and_quasi_periodic_in_whirl(paper_rig, live):
-    """model.md: P1 at low speed; the ≈½X whirl of the middle band is a torus (two frequencies)."""
-    result = run_sweep(paper_rig, live, "omega_rad_s", [300.0, 750.0], n_transient=250, n_keep=60)
-    assert [r.label for r in result.regimes("disk_c")] == ["P1", "quasi-periodic"]
-    assert oil_instability(result) == ["none", OIL_WHIRL]
+    """model.md: P1 at low speed; paper_rig as identified (issue 9, docs/identification.md) then
+    whirls locked at exactly ½X (P2, the paper's P2 band), and higher up on a torus (two
+    frequencies)."""
+    result = run_sweep(paper_rig, live, "omega_rad_s", [300.0, 750.0, 1000.0], n_transient=250, n_keep=60)
+    assert [r.label for r in result.regimes("disk_c")] == ["P1", "P2", "quasi-periodic"]
+    assert oil_instability(result) == ["none", OIL_WHIRL, OIL_WHIRL]
 
 
 def test_a_parameter_sweep_point_is_the_speed_run_with_that_value(paper_rig, live):
