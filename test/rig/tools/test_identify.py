@@ -108,7 +108,8 @@ def test_paper_target_breakdown_on_the_shipped_rig(known):
     # only the base case ran: the trend statements are not evaluated and take no share
     assert all(result.errors[f"S{i}"] is None for i in range(7, 13))
     assert result.objective == pytest.approx(sum(v for v in result.shares.values() if v is not None))
-    assert result.errors["S2"] == 1.0            # no P2 band on this rig (docs/paper-reproduction.md)
+    assert all(0.0 <= result.errors[f"S{i}"] <= 1.0 for i in range(1, 7))
+    assert result.errors["S2"] < 1.0             # paper_rig as identified has a P2 band near 418–520
 
 
 # ------------------------------------------------------------------------- state and search
