@@ -48,7 +48,9 @@ rigs:
       history_s: 10.0                   # as config/diagnostics.yaml
       rules: {rub_stations: [disk_c]}   # the rub bar is at disk 2 only
   paper_rig:
-    config: paper_rig.yaml
+    # The hand-tuned paper_rig these scenarios were designed on (issue 9 identified new values
+    # for config/paper_rig.yaml; its whirl starts lower and it has no locked whip).
+    config: paper_rig_hand_tuned.yaml
     # Whip locks near 70 Hz (66.8 Hz at 9000 r/min free, 69-74 Hz at 9000-11000 r/min on the
     # 0.3 mm stator); band +-5 %: 1/2X between 66.5 and 73.5 Hz (7980-8820 r/min) not
     # scored as whirl or whip. Linear threshold from the model: 5685 r/min (595 rad/s).
