@@ -24,8 +24,9 @@ TINY_STAGE = {"name": "tiny", "maxiter": 3, "popsize": 4, "steps_per_rev": 128, 
 
 
 def tiny_config(**stage) -> dict:
-    """Two searched parameters (C and µ) of paper_rig, everything else as shipped."""
-    return {"rig": "paper_rig.yaml", "seed": 3,
+    """Two searched parameters (C and µ) of the hand-tuned paper_rig (a file that stays as it is
+    whatever the identification gives paper_rig.yaml), everything else as there."""
+    return {"rig": "paper_rig_hand_tuned.yaml", "seed": 3,
             "parameters": {
                 "bearing_clearance": {"path": "bearing.clearance_m", "low": 0.15e-3, "high": 0.3e-3, "unit": "m"},
                 "viscosity": {"path": "bearing.viscosity_pa_s", "low": 0.02, "high": 0.05, "unit": "Pa s"},
@@ -101,7 +102,7 @@ def test_a_statements_share_responds_to_its_band(known):
     assert 0.0 < score(Target("longer", (longer,)), measured).objective < 1.0
 
 
-def test_paper_target_breakdown_on_the_shipped_rig(known):
+def test_paper_target_breakdown_on_the_hand_tuned_rig(known):
     config, vector, measured, _ = known
     result = score(paper_target(), measured)
     assert set(result.errors) == {f"S{i}" for i in range(1, 13)}
@@ -109,7 +110,7 @@ def test_paper_target_breakdown_on_the_shipped_rig(known):
     assert all(result.errors[f"S{i}"] is None for i in range(7, 13))
     assert result.objective == pytest.approx(sum(v for v in result.shares.values() if v is not None))
     assert all(0.0 <= result.errors[f"S{i}"] <= 1.0 for i in range(1, 7))
-    assert result.errors["S2"] < 1.0             # paper_rig as identified has a P2 band near 418–520
+    assert result.errors["S2"] == 1.0    # no P2 band on the hand-tuned rig (docs/identification.md)
 
 
 # ------------------------------------------------------------------------- state and search
