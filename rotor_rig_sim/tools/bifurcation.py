@@ -122,9 +122,10 @@ def _values(args, config, live: LiveParameters) -> tuple[str, np.ndarray, float 
             raise ArgumentError("--at-speed is for sweeps of other parameters; a speed sweep takes --from/--to")
         from rotor_rig_sim.core.linear import rigid_support_frequencies_hz  # noqa: PLC0415
         first = float(rigid_support_frequencies_hz(config)[0]) * 2.0 * math.pi
-        start = _speed_si(args.start, args.unit) if args.start is not None else 0.25 * first
-        stop = _speed_si(args.stop, args.unit) if args.stop is not None else 3.0 * first
         top = LIMITS["speed_rpm"].high * RPM_TO_RAD_S
+        # defaults: 0.25 to 3 times the first natural frequency, within the simulator's speeds
+        start = _speed_si(args.start, args.unit) if args.start is not None else min(0.25 * first, 0.5 * top)
+        stop = _speed_si(args.stop, args.unit) if args.stop is not None else min(3.0 * first, top)
         for value, flag in ((start, "--from"), (stop, "--to")):
             if not 0.0 < value <= top:
                 raise ArgumentError(f"{flag}: speed must be in (0, {top:.0f}] rad/s "
