@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rotor_diagnostics.core.conditions import OIL_WHIP, OIL_WHIRL
-from rotor_rig_sim.analysis.regimes import CHAOTIC, PERIODIC
+from rotor_rig_sim.analysis.regimes import CHAOTIC
 from rotor_rig_sim.tools.paper.rows import relative
 from rotor_rig_sim.tools.paper.settings import ECCENTRICITY_CASES, STIFFNESS_CASES
 from rotor_rig_sim.tools.paper.summary import Summary
@@ -261,4 +261,4 @@ def target_from_summaries(m: Measured, name: str = "known rig") -> Target:
 
 
 __all__ = ["BASE", "COMPLEX", "Measured", "RegimeStatement", "RuleStatement", "Score", "Statement", "Target",
-           "ValueStatement", "paper_target", "score", "target_from_summaries", "PERIODIC"]
+           "ValueStatement", "paper_target", "score", "target_from_summaries"]
