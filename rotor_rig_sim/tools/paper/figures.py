@@ -35,7 +35,8 @@ def draw_figures(ctx: Context, figures: Path) -> list[Path]:
         save(plots.point_figure(ctx.points, j, stator_clearance_m=ctx.summaries["b01_kc7"].rub_clearance_m),
              f"paper_point_{value:.0f}rad_s.png")
     rig_markers = {"linear threshold": ctx.rig_threshold} if ctx.rig_threshold else {}
-    for bar, summary in ctx.rig.items():
+    for bar in ("open", "tight"):
+        summary = ctx.rig[bar]
         save(plots.bifurcation_diagram(summary.result, unit="rpm", markers=rig_markers if bar == "open" else None),
              f"test_rig_{bar}_bifurcation.png")
         save(plots.cascade(summary.result, unit="rpm", natural_frequency_hz=ctx.rig_fn_hz, style="map"),

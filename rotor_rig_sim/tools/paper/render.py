@@ -7,7 +7,7 @@ from pathlib import Path
 
 from rotor_diagnostics.core.conditions import OIL_WHIRL
 from rotor_rig_sim.tools.paper.rows import Row, experiment_points, experiment_rows, simulation_rows
-from rotor_rig_sim.tools.paper.settings import CASES, EXPERIMENT_RPM, PAPER_RPM, RPM
+from rotor_rig_sim.tools.paper.settings import CASES, EXPERIMENT_RPM, RPM
 from rotor_rig_sim.tools.paper.summary import Context
 from rotor_rig_sim.tools.paper.text import band_text, oil_text, rad_s_text, rpm_text
 
@@ -58,8 +58,7 @@ def experiment_table(before: dict, after: dict) -> str:
            "|---|---|---|---|---|---|---|---|---|"]
     for rpm in EXPERIMENT_RPM:
         for bar, point in (("open", before[rpm]), ("tight", after[rpm])):
-            note = "" if rpm in PAPER_RPM else " *"
-            out.append(f"| {rpm:.0f} r/min{note} | {bar} | {point.regime} | {point.one_x_um:.1f} | {point.sub_text} | "
+            out.append(f"| {rpm:.0f} r/min | {bar} | {point.regime} | {point.one_x_um:.1f} | {point.sub_text} | "
                        f"{point.two_x_um:.2f} | {point.three_x_um:.2f} | {100 * point.contact:.0f} % | "
                        f"{point.orbit_text} |")
     return "\n".join(out)

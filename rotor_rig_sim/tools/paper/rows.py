@@ -1,4 +1,4 @@
-"""The paper's statements one by one (S1–S12 simulation, E1–E9 experiment), each with what this
+"""The paper's statements one by one (S1–S12 simulation, E1–E7 experiment), each with what this
 package shows and a verdict (agree / partly / disagree) by the rule written next to it."""
 
 from __future__ import annotations
@@ -10,7 +10,7 @@ import numpy as np
 
 from rotor_diagnostics.core.conditions import OIL_WHIP, OIL_WHIRL
 from rotor_rig_sim.analysis.instability import NO_INSTABILITY, has_subsynchronous
-from rotor_rig_sim.tools.paper.settings import CONCAVE_AREA_RATIO, ECCENTRICITY_CASES, EXPERIMENT_RPM, \
+from rotor_rig_sim.tools.paper.settings import CONCAVE_AREA_RATIO, CRITICAL_PRELOAD_N, ECCENTRICITY_CASES, EXPERIMENT_RPM, \
     PAPER_SPEEDS, RPM, STIFFNESS_CASES
 from rotor_rig_sim.tools.paper.summary import Context, orbit_concavity
 from rotor_rig_sim.tools.paper.text import band_text, oil_word, rad_s_text, rpm_text, span_text
@@ -215,18 +215,19 @@ def experiment_points(ctx: Context, bar: str) -> dict[float, ExperimentPoint]:
 
 def experiment_rows(ctx: Context, before: dict, after: dict) -> list[Row]:
     rows = []
-    open_, tight = ctx.rig["open"], ctx.rig["tight"]
-    below = open_.result.values < (open_.onset(OIL_WHIRL) or math.inf)
-    critical = float(open_.result.values[below][np.argmax(open_.lines.one_x_um[below])]) if below.any() else None
+    open_, tight, preloaded = ctx.rig["open"], ctx.rig["tight"], ctx.rig["preloaded"]
+    below = preloaded.result.values < (preloaded.onset(OIL_WHIRL) or math.inf)
+    critical = float(preloaded.result.values[below][np.argmax(preloaded.lines.one_x_um[below])]) \
+        if below.any() else None
     rows.append(Row("first natural frequency ≈ 31 Hz, first critical ≈ 1900 r/min",
-                    f"1X peak of disk 2 at {rpm_text(critical)}; first natural frequency {ctx.rig_fn_hz:.1f} Hz on "
-                    f"rigid supports, whip at {before[4000.0].sub_hz:.1f} Hz",
+                    f"1X peak of disk 2 at {rpm_text(critical)} (fluid bearing preloaded "
+                    f"{CRITICAL_PRELOAD_N:g} N so no whirl hides it); first natural frequency "
+                    f"{ctx.rig_fn_hz:.1f} Hz on pinned supports, whip at {before[4000.0].sub_hz:.1f} Hz",
                     verdict_by_error(relative(critical, 1900 * RPM), 0.08, 0.2),
                     ""))
     whirl_rpm = (open_.onset(OIL_WHIRL) or math.nan) / RPM
-    threshold_note = (f"Our model's whirl starts at {whirl_rpm:.0f} r/min (linear threshold "
-                      f"{rpm_text(ctx.rig_threshold)}): a gravity-loaded short bearing cannot go unstable below "
-                      "≈ 2.5·sqrt(g/C), 1.25 × the whip frequency (test_rig.yaml), so no whirl at 1800–2000 r/min.")
+    threshold_note = (f"The speed sweep's whirl starts at {whirl_rpm:.0f} r/min (linear threshold "
+                      f"{rpm_text(ctx.rig_threshold)}), so this speed is below it.")
     for rpm, paper_before, paper_after in (
             (1800.0, "light oil whirl ≈ 0.5X, elliptical orbit",
              "whirl gone, 2X/3X rub harmonics, concave orbit, smaller amplitude"),
@@ -246,9 +247,12 @@ def experiment_rows(ctx: Context, before: dict, after: dict) -> list[Row]:
                         f"(before {b.two_x_um:.2f}, {b.three_x_um:.2f}), in contact {100 * a.contact:.0f} % of "
                         f"the time, orbit {a.orbit_text}, sub-synchronous {a.sub_text}",
                         verdict,
-                        "Rub harmonics and the smaller amplitude reproduce; there was no whirl to remove "
-                        f"(E{len(rows)})" + ("" if concave_ok else ", and the orbit stays convex: the "
-                                                  "harmonics are too weak to dent it") + "."))
+                        ("The whirl goes and the amplitude falls" if b.has_sub and not a.has_sub
+                         else "There was no whirl to remove" if not b.has_sub
+                         else "The whirl stays") +
+                        (", but the orbit stays convex: the harmonics are too weak to dent it"
+                         if not concave_ok else "") +
+                        ("" if harmonics_up else ", and the 2X/3X harmonics do not grow") + "."))
     b, a = before[4000.0], after[4000.0]
     rows.append(Row("4000 r/min, before: oil whip at 31.33 Hz, larger than 1X (frequency lock at f_n)",
                     f"{b.sub_text}, 1X {b.one_x_um:.0f} µm",
@@ -260,16 +264,10 @@ def experiment_rows(ctx: Context, before: dict, after: dict) -> list[Row]:
     rows.append(Row("4000 r/min, after tightening: whip stays, its amplitude decreases",
                     f"{a.sub_text} (before {b.sub_um:.0f} µm)",
                     ("agree" if a.oil == OIL_WHIP else "partly") if a.has_sub and a.sub_um < b.sub_um else "disagree",
-                    "A large sub-synchronous line stays and shrinks, as in the paper, but with the bar "
-                    f"tightened the speed sweep reads it as whirl up to {rpm_text(tight.span(OIL_WHIRL)[1])} "
-                    f"and as whip only from {rpm_text(tight.onset(OIL_WHIP))}." if tight.span(OIL_WHIRL) else ""))
-    for rpm in (2600.0, 3000.0):
-        b, a = before[rpm], after[rpm]
-        rows.append(Row(f"our whirl band, {rpm:.0f} r/min: (the paper's 1800/2000 r/min mechanism) whirl "
-                        "before, gone after tightening with rub harmonics",
-                        f"before {b.sub_text}; after {a.sub_text}, 2X {a.two_x_um:.2f} µm, "
-                        f"3X {a.three_x_um:.2f} µm, orbit {a.orbit_text}",
-                        "agree" if b.has_sub and not a.has_sub and a.two_x_um > b.two_x_um else "partly",
-                        "" if not a.has_sub else "The tightened bar shrinks the whirl here but does not "
-                        "remove it." if b.has_sub else "No whirl here before tightening."))
+                    "A large sub-synchronous line near f_n stays and shrinks, as in the paper; but the "
+                    "tightened bar adds its stiffness to the rotor's whenever they touch, so the line's "
+                    "frequency rises with speed and the speed sweep's lock test (d ln f / d ln speed "
+                    f"below 0.25) reads it as whirl up to {rpm_text(tight.span(OIL_WHIRL)[1])}: the "
+                    "model's rotor-stator contact moves the locked frequency, which a bar of the paper's "
+                    "(unknown) stiffness may not." if tight.span(OIL_WHIRL) else ""))
     return rows

@@ -16,7 +16,7 @@ from rotor_rig_sim.analysis.sweep import run_sweep
 from rotor_rig_sim.core.config import RigConfig, load_config
 from rotor_rig_sim.core.scenario import load_scenario
 from rotor_rig_sim.core.simulator import LiveParameters
-from rotor_rig_sim.tools.paper.settings import CASES, EXPERIMENT_RPM, PAPER_POINTS_RAD_S, PAPER_SPEEDS, \
+from rotor_rig_sim.tools.paper.settings import CASES, CRITICAL_PRELOAD_N, EXPERIMENT_RPM, PAPER_POINTS_RAD_S, PAPER_SPEEDS, \
     RIG_SPEEDS_RPM, RPM, TIGHTENING_SCENARIO, Case, Settings
 from rotor_rig_sim.tools.paper.summary import Context, Summary
 
@@ -75,8 +75,13 @@ def run_sweeps(settings: Settings, work: Path, executor: Executor | None = None)
     rig_open = LiveParameters.from_config(test_rig)
     rig_tight = replace(rig_open, rub_clearance=tightened_clearance_m())
     rig_speeds = np.linspace(RIG_SPEEDS_RPM[0] * RPM, RIG_SPEEDS_RPM[1] * RPM, settings.rig_points)
+    # The first critical is read as a lab reads it on such a kit: with the fluid bearing
+    # preloaded so that no whirl hides the 1X peak (test_rig.yaml: 2 N puts the threshold at
+    # ~2800 r/min).
+    rig_preloaded = replace(rig_open, bearing_preload_n=CRITICAL_PRELOAD_N)
     rig = {"open": runner.sweep("test_rig_open", test_rig, rig_open, rig_speeds),
-           "tight": runner.sweep("test_rig_tight", test_rig, rig_tight, rig_speeds)}
+           "tight": runner.sweep("test_rig_tight", test_rig, rig_tight, rig_speeds),
+           "preloaded": runner.sweep("test_rig_preloaded", test_rig, rig_preloaded, rig_speeds)}
     experiment_speeds = np.array(EXPERIMENT_RPM) * RPM
     experiment = {"open": runner.sweep("experiment_open", test_rig, rig_open, experiment_speeds,
                                        keep=settings.point_keep, samples_per_rev=64),
@@ -87,7 +92,8 @@ def run_sweeps(settings: Settings, work: Path, executor: Executor | None = None)
     print(f"[{compute_s:6.0f} s] analysing and drawing", file=sys.stderr)
     summaries = {key: Summary(result, paper_lives[key].rub_clearance) for key, result in sweeps.items()}
     rig_summaries = {"open": Summary(rig["open"], rig_open.rub_clearance),
-                     "tight": Summary(rig["tight"], rig_tight.rub_clearance)}
+                     "tight": Summary(rig["tight"], rig_tight.rub_clearance),
+                     "preloaded": Summary(rig["preloaded"], rig_preloaded.rub_clearance)}
     context = Context(paper_rig, test_rig, settings, summaries, rig_summaries, points, experiment,
                       runner.simulation_s, runner.points, runner.reused)
     return context

@@ -10,11 +10,11 @@ RPM = math.pi / 30.0
 DOCS = Path(__file__).resolve().parents[3] / "docs"
 PAPER_SPEEDS = (100.0, 1600.0)                 # rad/s
 RIG_SPEEDS_RPM = (1000.0, 4500.0)
-EXPERIMENT_RPM = (1800.0, 2000.0, 2600.0, 3000.0, 4000.0)
-PAPER_RPM = (1800.0, 2000.0, 4000.0)           # the paper's table; 2600 and 3000 are our whirl band
+EXPERIMENT_RPM = (1800.0, 2000.0, 4000.0)      # the paper's own experiment speeds
 TIGHTENING_SCENARIO = "paper_experiment_3.yaml"   # its last rub_clearance is "the rub bar tightened"
 PAPER_POINTS_RAD_S = (300.0, 750.0, 1200.0, 1400.0)
-FIGURE_RPM = (1800.0, 3000.0, 4000.0)
+FIGURE_RPM = (1800.0, 2000.0, 4000.0)
+CRITICAL_PRELOAD_N = 3.0                       # N on test_rig's fluid bearing: no whirl below ~3000 r/min
 CONCAVE_AREA_RATIO = 0.995                     # orbit area / its convex hull below this: concave
 
 
