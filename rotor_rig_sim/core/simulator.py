@@ -14,6 +14,7 @@ import numpy as np
 
 from rotor_rig_sim.core.config import PRELOAD_MAX_N, RigConfig
 from rotor_rig_sim.core.integrator import STAT_FORCED, STAT_REJECTED, STAT_STEPS, integrate_samples, integrate_samples_stiff
+from rotor_rig_sim.core.probe_faults import FAULT_KINDS, ProbeFaults, apply_probe_faults
 from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, P_CONTACT_RATIO, P_RUB_DELTA_B, THETA, build_parameters, \
     set_speed_profile, speed_at
 from rotor_diagnostics.core.stream import ProbeBlock
@@ -48,6 +49,7 @@ class Limit:
     high: float
     unit: str
     description: str
+    integer: bool = False   # a code: only whole numbers (still a double on ROS)
 
 
 LIMITS: dict[str, Limit] = {
@@ -62,6 +64,22 @@ LIMITS: dict[str, Limit] = {
     "probe_noise_um": Limit(0.0, 100.0, "um", "standard deviation of the probe noise"),
     "bearing_preload_n": Limit(0.0, PRELOAD_MAX_N, "N",
                                "radial preload at the fluid bearing along the configured direction"),
+    # Probe faults (core.probe_faults): at the probe stage only, the rotor is unaffected.
+    "probe_fault_channel": Limit(0.0, 8.0, "-", "faulted displacement channel: 0 none, 1..8 = "
+                                 "bearing_a_x, bearing_a_y, disk_b_x, disk_b_y, disk_c_x, "
+                                 "disk_c_y, bearing_d_x, bearing_d_y", integer=True),
+    "probe_fault_kind": Limit(0.0, float(len(FAULT_KINDS) - 1), "-", "fault of that channel: "
+                              + ", ".join(f"{i} {k}" for i, k in enumerate(FAULT_KINDS)),
+                              integer=True),
+    "probe_fault_range_um": Limit(1.0, 1e5, "um", "linear range of the faulted probe (+-, around "
+                            "its zero): a saturated or drifting probe is clipped to it"),
+    "probe_spike_um": Limit(0.0, 1e4, "um", "height of the faulted probe's spikes"),
+    "probe_spike_rate_hz": Limit(0.0, 1000.0, "Hz", "mean rate of the faulted probe's spikes"),
+    "probe_drift_um_per_s": Limit(-1e4, 1e4, "um/s", "gap drift of the faulted probe from "
+                                  "the fault's onset"),
+    "probe_runout_um": Limit(0.0, 1e4, "um", "1X runout of the faulted probe, zero-to-peak "
+                             "(with 0.4x at 2X and 0.2x at 3X, locked to the shaft angle)"),
+    "keyphasor_lost": Limit(0.0, 1.0, "-", "1 = the keyphasor gives no pulses", integer=True),
 }
 
 
@@ -78,6 +96,23 @@ class LiveParameters:
     rub_friction: float
     probe_noise_um: float
     bearing_preload_n: float
+    probe_fault_channel: float = 0.0
+    probe_fault_kind: float = 0.0
+    probe_fault_range_um: float = 1000.0
+    probe_spike_um: float = 50.0
+    probe_spike_rate_hz: float = 5.0
+    probe_drift_um_per_s: float = 5.0
+    probe_runout_um: float = 10.0
+    keyphasor_lost: float = 0.0
+
+    def probe_faults(self) -> ProbeFaults:
+        """The probe faults these values select."""
+        return ProbeFaults(channel=int(self.probe_fault_channel), kind=int(self.probe_fault_kind),
+                           range_um=self.probe_fault_range_um, spike_um=self.probe_spike_um,
+                           spike_rate_hz=self.probe_spike_rate_hz,
+                           drift_um_per_s=self.probe_drift_um_per_s,
+                           runout_um=self.probe_runout_um,
+                           keyphasor_lost=self.keyphasor_lost >= 0.5)
 
     @classmethod
     def from_config(cls, config: RigConfig, speed_rpm: float = 0.0,
@@ -109,6 +144,8 @@ def validate_change(current: LiveParameters, changes: dict[str, object]) -> Live
         value = float(value)
         if not math.isfinite(value):
             raise ParameterError(f"{name} must be finite, got {value}")
+        if limit.integer and not value.is_integer():
+            raise ParameterError(f"{name} = {value:g} must be a whole number (a code)")
         if not limit.low <= value <= limit.high:
             raise ParameterError(f"{name} = {value:g} {limit.unit} is outside "
                                  f"[{limit.low:g}, {limit.high:g}] {limit.unit}")
@@ -178,6 +215,9 @@ class RigSimulator:
         from rotor_rig_sim.core.linear import static_equilibrium  # noqa: PLC0415 (linear imports this module)
 
         self._rng = np.random.default_rng(self.seed)
+        # Spikes draw from their own generator: a fault never changes another probe's noise.
+        self._fault_rng = np.random.default_rng([self.seed, 1])
+        self._fault_onset_s = 0.0
         self._sample_index = 0
         self._h = [self.sample_dt, self.sample_dt]
         self._method = 0
@@ -234,6 +274,9 @@ class RigSimulator:
             raise ParameterError(f"bearing_preload_n: rig {self.config.name!r} has no fluid bearing to preload")
         omega_now = self.speed_rad_s
         p = self._build(new, omega_now)
+        before, after = self.parameters.probe_faults(), new.probe_faults()
+        if (before.row, before.kind) != (after.row, after.kind):
+            self._fault_onset_s = self.time_s
         self.parameters = new
         self._p = p
         self._retarget(omega_now)
@@ -261,11 +304,10 @@ class RigSimulator:
         self._sample_index += n_samples
         self.last_positions_m = samples[:, :8]
         times = t0 + np.arange(n_samples) * self.sample_dt
-        block = ProbeBlock(
-            time_s=times,
-            displacement_um=self._probe_signals(samples),
-            keyphasor=self._keyphasor(samples[:, THETA]),
-        )
+        displacement, keyphasor = apply_probe_faults(
+            times, self._probe_signals(samples), self._keyphasor(samples[:, THETA]),
+            samples[:, THETA], self.parameters.probe_faults(), self._fault_rng, self._fault_onset_s)
+        block = ProbeBlock(time_s=times, displacement_um=displacement, keyphasor=keyphasor)
         # Keep θ small: wrap it by whole turns (the keyphasor continues seamlessly).
         turns = math.floor(self._state[THETA] / TWO_PI)
         self._state[THETA] -= turns * TWO_PI
