@@ -18,7 +18,7 @@ bearings. All four planes are analysed so each check can use any of them.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any, Mapping
 
 import numpy as np
@@ -33,6 +33,8 @@ from rotor_diagnostics.core.features import (FeatureSettings, SubsyncHistory, Wi
 from rotor_diagnostics.core.keyphasor import irregular_revolutions, pulse_times
 from rotor_diagnostics.core.levels import Level, worst
 from rotor_diagnostics.core.order_tracking import order_track
+from rotor_diagnostics.core.probe_faults import ProbeFaultDetector, ProbeFaultSettings, SlowRoll, merge_health, \
+    runout_notes
 from rotor_diagnostics.core.severity import assess_severity
 from rotor_diagnostics.core.validation import SettingsError, check_order, setting, validate_fields
 from rotor_diagnostics.core.stream import STATIONS, ProbeBlock
@@ -84,6 +86,28 @@ class DiagnosticsSettings:
                                       "stay OK", 0.0, 1.0, parameter=False)
     fault_hold_s: float = setting(1.0, "s", "how long a probe fault is held after it clears",
                                   0.001, "buffer_s", parameter=False)
+    # Probe faults found in the waveforms and the slow-roll vector (core.probe_faults).
+    spike_threshold_mad: float = setting(8.0, "-", "a probe sample is a spike beyond this many "
+                                         "robust (MAD) standard deviations of its second "
+                                         "difference", 3.0, 1000.0)
+    spike_min_um: float = setting(5.0, "µm", "smallest spike height counted", 0.0, 1e4)
+    spike_window_s: float = setting(2.0, "s", "stretch over which spikes are counted and "
+                                    "clipping is judged", 0.01, 120.0, parameter=False)
+    clip_min_fraction: float = setting(0.05, "-", "fraction of samples on one extreme value "
+                                       "that marks a probe clipped (saturated)", 0.0, 1.0,
+                                       low_open=True)
+    drift_max_um_per_s: float = setting(3.0, "µm/s", "steady DC change of one probe at "
+                                        "constant speed beyond which its gap is drifting",
+                                        0.0, 1e4, low_open=True)
+    drift_window_s: float = setting(4.0, "s", "stretch over which gap drift is judged (not "
+                                    "judged with a shorter buffer)", 0.1, 120.0, parameter=False)
+    slow_roll_max_rpm: float = setting(250.0, "r/min", "revolutions slower than this are slow "
+                                       "roll (≲ 10 % of the first critical): the runout is "
+                                       "learnt there", 0.0, 1e5, low_open=True)
+    slow_roll_compensation: bool = setting(True, "-", "subtract the learnt slow-roll waveform "
+                                           "from every probe before order tracking")
+    runout_alert_um: float = setting(10.0, "µm pk-pk", "slow-roll waveform beyond which a "
+                                     "probe's runout is reported", 0.0, 1e5, low_open=True)
     first_natural_hz: float | None = setting(
         None, "Hz", "first natural frequency f_n, the oil whip reference; 0 = learn it from a "
         "run-up (1X Bode plot)", 0.0, 1000.0, low_open=True)
@@ -142,6 +166,10 @@ class DiagnosticsSettings:
                               max_nan_fraction=self.max_nan_fraction,
                               keyphasor_timeout_s=self.keyphasor_timeout_s,
                               fault_hold_s=self.fault_hold_s)
+
+    def probe_fault_settings(self) -> ProbeFaultSettings:
+        return ProbeFaultSettings(**{f.name: getattr(self, f.name) for f in fields(ProbeFaultSettings)
+                                     if hasattr(self, f.name)})
 
     def feature_settings(self) -> FeatureSettings:
         return FeatureSettings(rub_clearance_um=self.rub_clearance_um,
@@ -222,6 +250,8 @@ class DiagnosticsPipeline:
         self.settings.validate()
         s = self.settings
         self.buffer = ProbeBuffer(s.buffer_settings())
+        self.probe_faults = ProbeFaultDetector(s.probe_fault_settings())
+        self.slow_roll = SlowRoll(s.probe_fault_settings(), s.update_period_s)
         self.classifier: Classifier = RuleClassifier(s.rules) if classifier is None \
             else as_classifier(classifier, s.rules)
         self._debouncer = Debouncer(s.debounce_windows)
@@ -251,6 +281,7 @@ class DiagnosticsPipeline:
         if self.buffer.counters.time_resets != self._resets:
             self._resets = self.buffer.counters.time_resets
             self._history.clear()
+            self.probe_faults.clear()
             self._last_emit = None
         if self._last_emit is not None and now - self._last_emit < self.settings.update_period_s - 1e-9:
             return None
@@ -279,8 +310,10 @@ class DiagnosticsPipeline:
         return result
 
     def health(self) -> dict[str, ProbeHealth]:
-        """Current ProbeHealth of every station."""
-        return {s: self.buffer.health(s) for s in STATIONS}
+        """Current ProbeHealth of every station (buffer checks, waveform checks, runout)."""
+        self.probe_faults.judge(self.buffer.window(), self.buffer.sample_period_s)
+        return {s: merge_health(self.buffer.health(s), self.probe_faults, self.slow_roll)
+                for s in STATIONS}
 
     # ------------------------------------------------------------------ analysis
     def _assess(self, now: float) -> Assessment | None:
@@ -294,6 +327,7 @@ class DiagnosticsPipeline:
             return None
         pulses = pulse_times(win.time_s, win.keyphasor, dt, s.keyphasor_delay_samples)
         pulses = pulses[pulses >= win.time_s[0] - 0.5 * dt]
+        self.slow_roll.observe(win, pulses)
         w = s.window_revolutions
         if pulses.shape[0] < w + 1:
             if self.buffer.span_s >= s.buffer_s - 2.0 * dt:
@@ -310,6 +344,7 @@ class DiagnosticsPipeline:
         rows = sorted({r for st in s.analysed_stations for r in (2 * STATIONS.index(st),
                                                                  2 * STATIONS.index(st) + 1)})
         seg = np.vstack([fill_nan(win.displacement_um[r, i0:i1]) for r in rows])
+        seg = self.slow_roll.compensate(seg_t, seg, rows, bounds)
         tracked = order_track(seg_t, seg, bounds, s.samples_per_rev, w)
         if tracked is None:
             return None
@@ -323,9 +358,12 @@ class DiagnosticsPipeline:
             planes[st] = plane_features(st, seg[ix], seg[iy], dt, tracked.signals_um[ix],
                                         tracked.signals_um[iy], tracked, self._features)
         speed = tracked.mean_speed_rpm
-        monitored = planes.get(s.monitored_station)
+        station = self._monitored_station(planes)
+        monitored = planes.get(station)
         if monitored is not None:
             self._history.add(tracked.end_time_s, speed, monitored.subsync_hz, monitored.noise_floor_um)
+        if station == s.monitored_station and monitored is not None:
+            # the Bode plot is of one plane: a fall-back plane's 1X is not added to it
             one = monitored.harmonic(1)
             self._learner.add(speed, one.forward_um, (-one.forward_phase_deg) % 360.0)
         fn, source = self._first_natural()
@@ -333,7 +371,7 @@ class DiagnosticsPipeline:
         features = WindowFeatures(
             time_s=tracked.end_time_s, start_time_s=tracked.start_time_s, speed_rpm=speed,
             speed_min_rpm=float(per_rev.min()), speed_max_rpm=float(per_rev.max()),
-            window_revolutions=w, monitored_station=s.monitored_station, planes=planes,
+            window_revolutions=w, monitored_station=station, planes=planes,
             subsync_trend=self._history.trend(), first_natural_hz=fn, first_natural_source=source,
             rub_clearance_um=s.rub_clearance_um)
         raw = check_verdict(self.classifier.update(features), f"classifier {self.classifier!r} ")
@@ -347,6 +385,15 @@ class DiagnosticsPipeline:
         statuses.append(self._severity_status(features, health))
         statuses.append(self._probe_status(health, ""))
         return Assessment(now, verdict.condition, statuses, spectrum, features, verdict, health)
+
+    def _monitored_station(self, planes: Mapping[str, Any]) -> str:
+        """The configured monitored plane, or while its probes are not OK the first analysed
+        plane that is: the other disk(s) first, then the bearings."""
+        wanted = self.settings.monitored_station
+        if wanted in planes:
+            return wanted
+        order = sorted(planes, key=lambda st: (not st.startswith("disk"), STATIONS.index(st)))
+        return order[0] if order else wanted
 
     def _first_natural(self) -> tuple[float | None, str]:
         if self.settings.first_natural_hz is not None:
@@ -433,6 +480,8 @@ class DiagnosticsPipeline:
         new_nan = nan_total - self._reported_nan
         self._reported, self._reported_nan = counters, nan_total
         bad = [h for st, h in health.items() if st in self.settings.analysed_stations and not h.ok]
+        noted = [n for st, h in health.items() if h.ok and st in self.settings.analysed_stations
+                 for n in runout_notes(h)]
         values: dict[str, Any] = dict(counters.__dict__)
         values["nan_samples"] = nan_total
         for st, h in health.items():
@@ -446,10 +495,12 @@ class DiagnosticsPipeline:
                     for h in bad]
         if bad:
             level = Level.ERROR
-        elif any_h.keyphasor_missing or reason.startswith("keyphasor") or new_events > 0 or new_nan > 0:
+        elif any_h.keyphasor_missing or reason.startswith("keyphasor") or new_events > 0 or new_nan > 0 \
+                or noted:
             level = Level.WARN
         else:
             level = Level.OK
+        messages += noted
         if any_h.keyphasor_missing:
             messages.append(f"keyphasor missing (no pulse for more than {self.settings.keyphasor_timeout_s:g} s)")
         elif reason.startswith("keyphasor"):

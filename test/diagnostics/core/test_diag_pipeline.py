@@ -106,17 +106,28 @@ def test_bad_stream_is_counted_and_never_raises():
     assert out[-1].condition == "normal"
 
 
-def test_flatlined_monitored_probe_makes_the_condition_unknown():
+def test_flatlined_monitored_probe_hands_the_monitoring_to_the_other_disk():
     def dead(b: ProbeBlock) -> ProbeBlock:
         d = b.displacement_um.copy()
         d[5] = -12.0                                  # disk_c_y stuck
         return ProbeBlock(b.time_s, d, b.keyphasor)
     _, out = run_blocks(dead(b) for b in rig().blocks(2.0))
     a = out[-1]
-    assert a.condition == "unknown"
+    assert a.condition == "normal"
+    assert a.features.monitored_station == "disk_b" and "disk_c" not in a.features.planes
     assert a.status("probes").level == Level.ERROR
     assert "disk_c_y flat-lined" in a.status("probes").message
-    assert a.status("condition").level == Level.STALE
+    assert a.status("condition").level == Level.OK
+
+
+def test_with_no_plane_left_the_condition_is_unknown():
+    def dead(b: ProbeBlock) -> ProbeBlock:
+        d = b.displacement_um.copy()
+        d[::2] = -12.0                                # every x probe stuck
+        return ProbeBlock(b.time_s, d, b.keyphasor)
+    _, out = run_blocks(dead(b) for b in rig().blocks(2.0))
+    assert out[-1].condition == "unknown"
+    assert out[-1].status("condition").level == Level.STALE
 
 
 def test_speed_too_low_for_the_window_is_unknown_but_not_stale():

@@ -1,0 +1,352 @@
+"""Probe faults found in the signals, and the slow-roll (runout) vector of every probe.
+
+The buffer (`buffer.ProbeHealth`) already catches NaN, flat-lined (dead) and out-of-range
+probes and a missing keyphasor. This module adds what needs a look at the waveform of each
+displacement channel over the recent stretch, all vectorised over the eight channels:
+
+- **spikes** — impulsive outliers: a sample that leaves its neighbours and comes straight
+  back. Measured on the second difference r[n] = x[n−1] − 2x[n] + x[n+1], which a smooth
+  vibration keeps small; an outlier lies more than `spike_threshold_mad` robust standard
+  deviations (1.4826 × median absolute deviation) from the median and more than
+  2 × `spike_min_um`. A rub impact bends the orbit over several samples and shows in both
+  probes of the plane; only a lone sample whose partner probe stays quiet counts.
+  `spike_min_count` spikes within `spike_window_s` make the probe not OK.
+- **clipped (saturated)** — a probe at the end of its linear range reads the same rail value
+  for many samples: at least `clip_min_fraction` of the samples within 1e-9 of the
+  stretch's maximum or minimum while the probe still moves (a still one is flat-lined).
+- **gap drift** — the probe's DC (the mean of each whole revolution, which removes every
+  order) moving steadily, |slope| > `drift_max_um_per_s` with R² ≥ `drift_min_r2` over
+  `drift_window_s`, at constant speed (a run-up or coast-down moves the shaft centreline
+  for real) and at least `drift_isolation` times the median slope of the other probes
+  (a real centreline move is shared).
+
+Each finding is held for `fault_hold_s` after it clears. A probe with any of them makes its
+plane not OK (API 670 "channel OK"): the plane leaves the analysis, the others go on.
+
+**Slow roll.** Mechanical and electrical runout is a pattern fixed to the shaft angle that a
+probe reads even at speeds where the rotor does not vibrate. `SlowRoll` learns it from the
+revolutions slower than `slow_roll_max_rpm` (a run-up or coast-down through slow roll): a
+least-squares fit per channel of orders 1..`SLOW_ROLL_ORDERS` against the shaft angle (from
+the keyphasor), with a constant and a linear term for the centreline. Once learnt, the
+pattern is subtracted from every sample before order tracking, so the 1X vector, its
+harmonics and the orbit are slow-roll compensated. A probe whose slow-roll waveform exceeds
+`runout_alert_um` peak-to-peak is reported (compensated, the plane stays in the analysis).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from rotor_diagnostics.core.buffer import ProbeHealth, fill_nan
+from rotor_diagnostics.core.stream import DISPLACEMENT_CHANNELS, STATIONS, ProbeBlock
+
+SLOW_ROLL_ORDERS = 5
+TWO_PI = 2.0 * np.pi
+_MAD_TO_STD = 1.4826
+
+
+@dataclass(frozen=True)
+class ProbeFaultSettings:
+    """Limits of the waveform checks (µm, s); see the module docstring."""
+
+    spike_threshold_mad: float = 8.0
+    spike_min_um: float = 5.0
+    spike_min_count: int = 2
+    spike_window_s: float = 2.0
+    clip_min_fraction: float = 0.05
+    flatline_std_um: float = 1e-3
+    drift_max_um_per_s: float = 3.0
+    drift_window_s: float = 4.0
+    drift_min_r2: float = 0.9
+    drift_isolation: float = 4.0
+    drift_max_speed_change: float = 0.02
+    fault_hold_s: float = 1.0
+    slow_roll_max_rpm: float = 250.0
+    slow_roll_min_revolutions: int = 3
+    slow_roll_compensation: bool = True
+    runout_alert_um: float = 10.0
+
+
+# ---------------------------------------------------------------------- waveform checks
+def spike_counts(d: np.ndarray, threshold_mad: float, min_um: float) -> np.ndarray:
+    """Number of isolated impulsive outliers per channel of d (channels × samples).
+
+    A sample counts when its second difference is an outlier in its own channel and not
+    in the other probe of the same plane (rows paired 0–1, 2–3 …).
+    """
+    n_ch, n = d.shape
+    if n < 5:
+        return np.zeros(n_ch, dtype=np.int64)
+    r = d[:, :-2] - 2.0 * d[:, 1:-1] + d[:, 2:]
+    med = np.median(r, axis=1, keepdims=True)
+    dev = np.abs(r - med)
+    sigma = _MAD_TO_STD * np.median(dev, axis=1, keepdims=True)
+    limit = np.maximum(threshold_mad * sigma, 2.0 * min_um)
+    out = dev > limit
+    # a spike of height S gives (S, −2S, S): keep the centre, the largest of three
+    peak = out.copy()
+    peak[:, 1:] &= dev[:, 1:] >= dev[:, :-1]
+    peak[:, :-1] &= dev[:, :-1] > dev[:, 1:]
+    partner = out.reshape(n_ch // 2, 2, -1)[:, ::-1].reshape(n_ch, -1)
+    near = partner.copy()          # the partner probe is an outlier within ±2 samples
+    for k in (1, 2):
+        near[:, k:] |= partner[:, :-k]
+        near[:, :-k] |= partner[:, k:]
+    return np.count_nonzero(peak & ~near, axis=1)
+
+
+def clip_fractions(d: np.ndarray, min_entries: int = 3) -> np.ndarray:
+    """Fraction of samples of each channel on its maximum or minimum value (the larger).
+
+    A rail counts only if the signal comes back to it at least `min_entries` times: a
+    clipped waveform meets it every turn, a probe that went dead inside the stretch sits on
+    one value once and for all (that is flat-lining, not saturation).
+    """
+    if d.shape[1] == 0:
+        return np.zeros(d.shape[0])
+    hi = d.max(axis=1, keepdims=True)
+    lo = d.min(axis=1, keepdims=True)
+    tol = 1e-9 * np.maximum(np.maximum(np.abs(hi), np.abs(lo)), 1.0)
+    out = np.zeros(d.shape[0])
+    for on in (d >= hi - tol, d <= lo + tol):
+        entries = np.count_nonzero(on[:, 1:] & ~on[:, :-1], axis=1) + on[:, 0]
+        out = np.maximum(out, np.where(entries >= min_entries, on.mean(axis=1), 0.0))
+    return out
+
+
+def revolution_means(t: np.ndarray, d: np.ndarray, pulse_index: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(mid time of each whole revolution, channel means per revolution (channels × revs))."""
+    if pulse_index.size < 2:
+        return np.empty(0), np.empty((d.shape[0], 0))
+    sums = np.add.reduceat(d[:, pulse_index[0]:pulse_index[-1]], pulse_index[:-1] - pulse_index[0], axis=1)
+    counts = np.diff(pulse_index)
+    mid = 0.5 * (t[pulse_index[:-1]] + t[pulse_index[1:] - 1])
+    return mid, sums / counts
+
+
+def drift_fit(time_s: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(slope per second, R²) of a least-squares line through each row of values."""
+    tc = time_s - time_s.mean()
+    vc = values - values.mean(axis=1, keepdims=True)
+    sxx = float(np.sum(tc * tc))
+    if values.shape[1] < 3 or sxx <= 0.0:
+        return np.zeros(values.shape[0]), np.zeros(values.shape[0])
+    slope = vc @ tc / sxx
+    total = np.sum(vc * vc, axis=1)
+    explained = slope ** 2 * sxx
+    with np.errstate(invalid="ignore", divide="ignore"):
+        r2 = np.where(total > 0.0, explained / total, 0.0)
+    return slope, r2
+
+
+class ProbeFaultDetector:
+    """Waveform checks of the eight displacement channels, with a hold per finding."""
+
+    def __init__(self, settings: ProbeFaultSettings | None = None) -> None:
+        self.settings = settings or ProbeFaultSettings()
+        # channel row → {kind: (held until, text)}
+        self._held: list[dict[str, tuple[float, str]]] = [{} for _ in DISPLACEMENT_CHANNELS]
+        self._judged_at: float | None = None
+
+    def clear(self) -> None:
+        self._held = [{} for _ in DISPLACEMENT_CHANNELS]
+        self._judged_at = None
+
+    def judge(self, window: ProbeBlock, sample_period_s: float | None) -> None:
+        """Check the recent stretch of `window` (the buffer's contiguous samples)."""
+        if window.n_samples < 5 or sample_period_s is None:
+            return
+        now = float(window.time_s[-1])
+        if self._judged_at is not None and now == self._judged_at:
+            return
+        self._judged_at = now
+        s = self.settings
+        found: dict[int, dict[str, str]] = {}
+        n = min(window.n_samples, max(5, int(round(s.spike_window_s / sample_period_s))))
+        d = np.vstack([fill_nan(row) for row in window.displacement_um[:, -n:]])
+        moving = d.std(axis=1) >= s.flatline_std_um
+        spikes = spike_counts(d, s.spike_threshold_mad, s.spike_min_um)
+        clipped = clip_fractions(d)
+        for row in range(d.shape[0]):
+            if not moving[row]:
+                continue
+            if spikes[row] >= s.spike_min_count:
+                found.setdefault(row, {})["spikes"] = (
+                    f"spikes: {spikes[row]} in {n * sample_period_s:.3g} s (impulsive outliers "
+                    f"> {s.spike_threshold_mad:g} MAD-sigma)")
+            if clipped[row] >= s.clip_min_fraction:
+                found.setdefault(row, {})["clipped"] = (
+                    f"clipped (saturated): {100 * clipped[row]:.1f} % of samples on one value "
+                    f"(limit {100 * s.clip_min_fraction:g} %)")
+        for row, text in self._drifts(window, sample_period_s).items():
+            found.setdefault(row, {})["drift"] = text
+        for row, kinds in found.items():
+            for kind, text in kinds.items():
+                self._held[row][kind] = (now + s.fault_hold_s, text)
+        for held in self._held:
+            for kind in [k for k, (until, _) in held.items() if until < now]:
+                del held[kind]
+
+    def _drifts(self, window: ProbeBlock, dt: float) -> dict[int, str]:
+        s = self.settings
+        n = int(round(s.drift_window_s / dt))
+        if window.n_samples < n:
+            return {}
+        t = window.time_s[-n:]
+        pulses = np.flatnonzero(window.keyphasor[-n:] > 0.5)
+        if pulses.size < 4:
+            return {}
+        periods = np.diff(t[pulses])
+        if np.ptp(periods) > s.drift_max_speed_change * periods.mean():
+            return {}
+        d = np.vstack([fill_nan(row) for row in window.displacement_um[:, -n:]])
+        mid, means = revolution_means(t, d, pulses)
+        slope, r2 = drift_fit(mid, means)
+        out = {}
+        for row in range(slope.shape[0]):
+            others = np.median(np.abs(np.delete(slope, row)))
+            if abs(slope[row]) > max(s.drift_max_um_per_s, s.drift_isolation * others) \
+                    and r2[row] >= s.drift_min_r2:
+                out[row] = (f"gap drift {slope[row]:+.3g} µm/s at constant speed (limit "
+                            f"{s.drift_max_um_per_s:g} µm/s, R² {r2[row]:.2f}; the other probes "
+                            f"{others:.2g} µm/s)")
+        return out
+
+    def reasons(self, row: int) -> list[str]:
+        """The findings held for one channel row, as text."""
+        return [text for _, text in self._held[row].values()]
+
+    def kinds(self, row: int) -> tuple[str, ...]:
+        """The kinds held for one channel row (`spikes`, `clipped`, `drift`)."""
+        return tuple(sorted(self._held[row]))
+
+
+# ---------------------------------------------------------------------- slow roll
+@dataclass(frozen=True)
+class SlowRollVectors:
+    """The slow-roll waveform of every channel: coefficients c[channel, m−1] of orders
+    m = 1..SLOW_ROLL_ORDERS, x_sr(θ) = Re Σ c_m·exp(j·m·θ) (µm, θ = 0 at the keyphasor)."""
+
+    coefficients: np.ndarray
+    speed_rpm: float
+    revolutions: int
+    time_s: float
+
+    def waveform(self, theta_rad: np.ndarray) -> np.ndarray:
+        """The slow-roll pattern of every channel at the given shaft angles (channels × N)."""
+        orders = np.arange(1, self.coefficients.shape[1] + 1)
+        phase = np.exp(1j * np.outer(orders, theta_rad))
+        return np.real(self.coefficients @ phase)
+
+    def pk_pk_um(self) -> np.ndarray:
+        """Peak-to-peak of each channel's slow-roll waveform."""
+        w = self.waveform(np.linspace(0.0, TWO_PI, 256, endpoint=False))
+        return np.ptp(w, axis=1)
+
+    def vector(self, row: int, order: int = 1) -> complex:
+        """Slow-roll vector of one channel and order: amplitude (0-pk, µm) and angle."""
+        return complex(self.coefficients[row, order - 1])
+
+
+def shaft_angle(time_s: np.ndarray, pulses_s: np.ndarray) -> np.ndarray:
+    """Shaft angle of each sample from the keyphasor pulses: a cubic spline of the turn count
+    through the pulses (a speed that changes within a revolution, as at slow roll during a
+    run-up, keeps the angle right), extrapolated a little past the first and last pulse."""
+    revs = np.arange(pulses_s.shape[0], dtype=np.float64)
+    if pulses_s.shape[0] >= 4:
+        return TWO_PI * CubicSpline(pulses_s, revs)(time_s)
+    slope = 1.0 / (pulses_s[1] - pulses_s[0])
+    return TWO_PI * (time_s - pulses_s[0]) * slope
+
+
+class SlowRoll:
+    """Learns the slow-roll vectors at slow speed and subtracts them (see module docstring)."""
+
+    def __init__(self, settings: ProbeFaultSettings | None = None, every_s: float = 0.5) -> None:
+        self.settings = settings or ProbeFaultSettings()
+        self.every_s = every_s
+        self.vectors: SlowRollVectors | None = None
+        self._observed_at: float | None = None
+
+    def observe(self, window: ProbeBlock, pulses_s: np.ndarray) -> None:
+        """Learn from the window's revolutions slower than `slow_roll_max_rpm`, if enough
+        (at most once per `every_s` of stream time). A fit replaces the last one only when
+        it holds a newer slow revolution (a later slow roll: the next coast-down)."""
+        s = self.settings
+        if pulses_s.shape[0] < s.slow_roll_min_revolutions + 1:
+            return
+        now = float(window.time_s[-1])
+        if self._observed_at is not None and self._observed_at <= now < self._observed_at + self.every_s:
+            return
+        self._observed_at = now
+        rpm = 60.0 / np.diff(pulses_s)
+        slow = np.flatnonzero(rpm < s.slow_roll_max_rpm)
+        if slow.size < s.slow_roll_min_revolutions:
+            return
+        t = window.time_s
+        start = np.searchsorted(t, pulses_s[slow])
+        stop = np.searchsorted(t, pulses_s[slow + 1])
+        take = np.concatenate([np.arange(a, b) for a, b in zip(start, stop)])
+        if take.size < 4 * SLOW_ROLL_ORDERS:
+            return
+        ts = t[take]
+        if self.vectors is not None and ts[-1] <= self.vectors.time_s:
+            return   # no new slow revolution: the same ones, fewer as the buffer moves on
+        theta = shaft_angle(ts, pulses_s)
+        orders = np.arange(1, SLOW_ROLL_ORDERS + 1)
+        angle = np.outer(theta, orders)
+        design = np.hstack([np.ones((ts.size, 1)), (ts - ts.mean())[:, None], np.cos(angle), np.sin(angle)])
+        d = np.vstack([fill_nan(row) for row in window.displacement_um[:, take]])
+        coef, *_ = np.linalg.lstsq(design, d.T, rcond=None)
+        a = coef[2:2 + SLOW_ROLL_ORDERS].T
+        b = coef[2 + SLOW_ROLL_ORDERS:].T
+        self.vectors = SlowRollVectors(coefficients=a - 1j * b, speed_rpm=float(np.mean(rpm[slow])),
+                                       revolutions=int(slow.size), time_s=float(ts[-1]))
+
+    def compensate(self, time_s: np.ndarray, signals_um: np.ndarray, rows: list[int],
+                   pulses_s: np.ndarray) -> np.ndarray:
+        """signals (one row per channel in `rows`) minus their slow-roll waveform."""
+        if self.vectors is None or not self.settings.slow_roll_compensation:
+            return signals_um
+        theta = shaft_angle(time_s, pulses_s)
+        return signals_um - self.vectors.waveform(theta)[rows]
+
+    def reasons(self, row: int) -> list[str]:
+        """The runout report of one channel (empty below `runout_alert_um`)."""
+        v = self.vectors
+        if v is None:
+            return []
+        pk = float(v.pk_pk_um()[row])
+        if pk < self.settings.runout_alert_um:
+            return []
+        one = v.vector(row)
+        done = "compensated" if self.settings.slow_roll_compensation else "not compensated"
+        return [f"runout {pk:.3g} µm pk-pk at slow roll ({v.speed_rpm:.0f} r/min; 1X "
+                f"{abs(one):.3g} µm ∠{np.degrees(np.angle(one)) % 360:.0f}°), {done}"]
+
+
+def merge_health(health: ProbeHealth, detector: ProbeFaultDetector, slow_roll: SlowRoll) -> ProbeHealth:
+    """The buffer's health of one plane with the waveform findings and runout added.
+
+    Waveform findings (spikes, clipping, drift) clear `ok`; runout does not (it is
+    compensated, or at worst a known offset pattern), it is listed in `reasons` only.
+    """
+    row = 2 * STATIONS.index(health.station)
+    bad, notes = [], []
+    for i, axis in enumerate("xy"):
+        channel = f"{health.station}_{axis}"
+        bad += [f"{channel} {text}" for text in detector.reasons(row + i)]
+        notes += [f"{channel} {text}" for text in slow_roll.reasons(row + i)]
+    if not bad and not notes:
+        return health
+    keyphasor = [r for r in health.reasons if r.startswith("keyphasor")]
+    others = [r for r in health.reasons if not r.startswith("keyphasor")]
+    return replace(health, ok=health.ok and not bad, reasons=tuple(others + bad + notes + keyphasor))
+
+
+def runout_notes(health: ProbeHealth) -> list[str]:
+    """The reasons of a plane that are runout reports (advisory: the plane stays OK)."""
+    return [r for r in health.reasons if " runout " in r]
