@@ -81,9 +81,16 @@ def spike_counts(d: np.ndarray, threshold_mad: float, min_um: float) -> np.ndarr
     if n < 5:
         return np.zeros(n_ch, dtype=np.int64)
     r = d[:, :-2] - 2.0 * d[:, 1:-1] + d[:, 2:]
-    med = np.median(r, axis=1, keepdims=True)
+    # The noise level from the samples that move: a stretch stuck on one value (a rail, a
+    # dead spell) has r = 0 and says nothing of the noise.
+    med = np.zeros((n_ch, 1))
+    sigma = np.zeros((n_ch, 1))
+    for row in range(n_ch):
+        moving = r[row][r[row] != 0.0]
+        if moving.size:
+            med[row] = np.median(moving)
+            sigma[row] = _MAD_TO_STD * np.median(np.abs(moving - med[row]))
     dev = np.abs(r - med)
-    sigma = _MAD_TO_STD * np.median(dev, axis=1, keepdims=True)
     limit = np.maximum(threshold_mad * sigma, 2.0 * min_um)
     out = dev > limit
     # a spike of height S gives (S, −2S, S): keep the centre, the largest of three
@@ -101,9 +108,9 @@ def spike_counts(d: np.ndarray, threshold_mad: float, min_um: float) -> np.ndarr
 def clip_fractions(d: np.ndarray, min_entries: int = 3) -> np.ndarray:
     """Fraction of samples of each channel on its maximum or minimum value (the larger).
 
-    A rail counts only if the signal comes back to it at least `min_entries` times: a
-    clipped waveform meets it every turn, a probe that went dead inside the stretch sits on
-    one value once and for all (that is flat-lining, not saturation).
+    A rail counts only if the signal comes back to it at least `min_entries` times, or sits
+    on it most of the time: a clipped waveform meets it every turn, a probe that went dead
+    inside the stretch sits on one value once and for all (that is flat-lining).
     """
     if d.shape[1] == 0:
         return np.zeros(d.shape[0])
@@ -113,7 +120,8 @@ def clip_fractions(d: np.ndarray, min_entries: int = 3) -> np.ndarray:
     out = np.zeros(d.shape[0])
     for on in (d >= hi - tol, d <= lo + tol):
         entries = np.count_nonzero(on[:, 1:] & ~on[:, :-1], axis=1) + on[:, 0]
-        out = np.maximum(out, np.where(entries >= min_entries, on.mean(axis=1), 0.0))
+        fraction = on.mean(axis=1)
+        out = np.maximum(out, np.where((entries >= min_entries) | (fraction >= 0.5), fraction, 0.0))
     return out
 
 

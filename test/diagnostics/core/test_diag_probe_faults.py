@@ -64,7 +64,7 @@ def test_clip_fraction_is_the_time_on_the_rail():
     f = clip_fractions(np.vstack([x, clipped]))
     assert f[0] < 0.01
     assert f[1] == pytest.approx(math.acos(24.0 / 40.0) / math.pi, abs=0.01)
-    went_dead = np.where(t < 1.0, x, 0.0)    # one long stay on one value is not saturation
+    went_dead = np.where(t < 1.4, x, 0.0)    # one stay on one value is not saturation
     assert clip_fractions(went_dead[None, :])[0] == 0.0
 
 
