@@ -116,7 +116,10 @@ class Monitor:
         `on_error` receives an exception the pipeline raises on a replayed block (that block
         is then skipped); without it, the exception propagates.
         """
+        learnt = self.pipeline.slow_roll.vectors
         self.pipeline = DiagnosticsPipeline(settings, self.make_classifier(settings.rules))
+        # The slow roll was seen once, at the start of the run: keep what was learnt there.
+        self.pipeline.slow_roll.vectors = learnt
         latest = None
         for block in self.recent:
             try:

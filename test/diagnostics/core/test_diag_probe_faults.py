@@ -292,3 +292,16 @@ def test_rig_oil_whirl_is_still_found_with_a_dead_probe_at_the_monitored_plane()
     assert all(a.features.monitored_station == "disk_b" for a in whirl)
     assert all("disk_c_x flat-lined" in a.status("probes").message for a in whirl)
     assert {a.condition for a in out} <= {"unknown", "normal", "oil_whirl"}
+
+
+def test_a_settings_change_keeps_the_learnt_slow_roll():
+    from rotor_diagnostics.core.monitor import Monitor, classifier_factory
+    from rotor_diagnostics.core.probe_faults import SlowRollVectors
+
+    monitor = Monitor(DiagnosticsSettings(), classifier_factory())
+    for block in rig().blocks(1.0):
+        monitor.process(block)
+    learnt = SlowRollVectors(np.full((8, 5), 2.0 + 1.0j), speed_rpm=150.0, revolutions=9, time_s=0.5)
+    monitor.pipeline.slow_roll.vectors = learnt
+    monitor.reconfigure(DiagnosticsSettings(update_period_s=0.25))
+    assert monitor.pipeline.slow_roll.vectors is learnt
