@@ -6,8 +6,8 @@ displacement channel over the recent stretch, all vectorised over the eight chan
 
 - **spikes** — impulsive outliers: a sample that leaves its neighbours and comes straight
   back. Measured on the second difference r[n] = x[n−1] − 2x[n] + x[n+1], which a smooth
-  vibration keeps small; an outlier lies more than `spike_threshold_mad` robust standard
-  deviations (1.4826 × median absolute deviation) from the median and more than
+  vibration keeps small and centred on 0; an outlier lies more than `spike_threshold_mad`
+  robust standard deviations (1.4826 × the median of |r|, the MAD about 0) from 0 and more than
   2 × `spike_min_um`. A rub impact bends the orbit over several samples and shows in both
   probes of the plane; only a lone sample whose partner probe stays quiet counts.
   `spike_min_count` spikes within `spike_window_s` make the probe not OK.
@@ -81,16 +81,16 @@ def spike_counts(d: np.ndarray, threshold_mad: float, min_um: float) -> np.ndarr
     if n < 5:
         return np.zeros(n_ch, dtype=np.int64)
     r = d[:, :-2] - 2.0 * d[:, 1:-1] + d[:, 2:]
-    # The noise level from the samples that move: a stretch stuck on one value (a rail, a
-    # dead spell) has r = 0 and says nothing of the noise.
-    med = np.zeros((n_ch, 1))
-    sigma = np.zeros((n_ch, 1))
-    for row in range(n_ch):
-        moving = r[row][r[row] != 0.0]
-        if moving.size:
-            med[row] = np.median(moving)
-            sigma[row] = _MAD_TO_STD * np.median(np.abs(moving - med[row]))
-    dev = np.abs(r - med)
+    # r of a vibration sampled far above its orders is centred on 0: its robust sigma is
+    # 1.4826 × the median of |r|, estimated on every 4th sample (±1.5 % is plenty), from the
+    # samples that move: a stretch stuck on one value (a rail, a dead spell) has r = 0 and
+    # says nothing of the noise.
+    dev = np.abs(r)
+    sample = dev[:, ::4]
+    sigma = _MAD_TO_STD * np.median(sample, axis=1, keepdims=True)
+    for row in np.flatnonzero(np.mean(sample == 0.0, axis=1) > 0.01):
+        moving = sample[row][sample[row] != 0.0]
+        sigma[row] = _MAD_TO_STD * np.median(moving) if moving.size else 0.0
     limit = np.maximum(threshold_mad * sigma, 2.0 * min_um)
     out = dev > limit
     # a spike of height S gives (S, −2S, S): keep the centre, the largest of three
