@@ -77,12 +77,10 @@ def test_drift_fit_gives_slope_and_straightness():
 
 
 # ---------------------------------------------------------------------- synthetic streams
-HEALTHY = run(rig().blocks(6.0))[1]
-
-
 def test_healthy_stream_has_no_probe_finding():
-    assert all(a.status("probes").level == Level.OK for a in HEALTHY)
-    assert HEALTHY[-1].condition == "normal"
+    _, out = run(rig().blocks(6.0))
+    assert all(a.status("probes").level == Level.OK for a in out)
+    assert out[-1].condition == "normal"
 
 
 def _spikes(t, x):
@@ -138,12 +136,10 @@ def test_a_fault_that_clears_lets_the_plane_back_after_the_hold():
     def spikes_until_3s(t, x):
         return np.where(t < 3.0, _spikes(t, x), x)
     _, out = run(faulty(rig().blocks(7.0), 4, spikes_until_3s))
-    at = {round(a.time_s, 1): a for a in out}
     assert any("disk_c_x spikes" in a.status("probes").message for a in out if a.time_s < 3.0)
     late = [a for a in out if a.time_s > 3.0 + 2.0 + 1.0 + 0.1]    # window 2 s, hold 1 s
     assert late and all(a.status("probes").level == Level.OK for a in late)
     assert all("disk_c" in a.features.planes for a in late)
-    assert at
 
 
 def test_drift_is_not_judged_while_the_speed_changes():
