@@ -29,7 +29,9 @@ revolutions slower than `slow_roll_max_rpm` (a run-up or coast-down through slow
 least-squares fit per channel of orders 1..`SLOW_ROLL_ORDERS` against the shaft angle (from
 the keyphasor), with a constant and a linear term for the centreline. Once learnt, the
 pattern is subtracted from every sample before order tracking, so the 1X vector, its
-harmonics and the orbit are slow-roll compensated. A probe whose slow-roll waveform exceeds
+harmonics and the orbit are slow-roll compensated. A waveform under `slow_roll_min_um`
+peak-to-peak is the noise of the fit and the rotor's own slow-roll motion, not runout: it
+is left alone, so a healthy rig's probes are analysed as they are. A probe whose slow-roll waveform exceeds
 `runout_alert_um` peak-to-peak is reported (compensated, the plane stays in the analysis).
 """
 
@@ -67,6 +69,7 @@ class ProbeFaultSettings:
     slow_roll_max_rpm: float = 250.0
     slow_roll_min_revolutions: int = 3
     slow_roll_compensation: bool = True
+    slow_roll_min_um: float = 2.0
     runout_alert_um: float = 10.0
 
 
@@ -319,8 +322,13 @@ class SlowRoll:
         """signals (one row per channel in `rows`) minus their slow-roll waveform."""
         if self.vectors is None or not self.settings.slow_roll_compensation:
             return signals_um
+        keep = np.array([self.vectors.pk_pk_um()[r] >= self.settings.slow_roll_min_um for r in rows])
+        if not keep.any():
+            return signals_um
         theta = shaft_angle(time_s, pulses_s)
-        return signals_um - self.vectors.waveform(theta)[rows]
+        out = signals_um.copy()
+        out[keep] -= self.vectors.waveform(theta)[np.asarray(rows)[keep]]
+        return out
 
     def reasons(self, row: int) -> list[str]:
         """The runout report of one channel (empty below `runout_alert_um`)."""
