@@ -17,7 +17,7 @@ from typing import Any, Mapping
 import yaml
 
 from rotor_diagnostics.core.classifier import RuleThresholds
-from rotor_diagnostics.core.pipeline import DiagnosticsSettings
+from rotor_diagnostics.core.settings import DiagnosticsSettings
 from rotor_diagnostics.core.validation import SettingsError, settings_of, static_bound
 
 NODE_NAME = "rotor_diagnostics"

@@ -18,151 +18,25 @@ bearings. All four planes are analysed so each check can use any of them.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any, Mapping
 
 import numpy as np
 
 from rotor_diagnostics.core.bode import NaturalFrequencyLearner
-from rotor_diagnostics.core.buffer import BufferSettings, ProbeBuffer, ProbeHealth, StreamCounters, fill_nan
-from rotor_diagnostics.core.classifier import (CONDITIONS, OIL_WHIP, OIL_WHIRL, RUB, UNKNOWN, Classifier,
-                                          Debouncer, RuleClassifier, RuleThresholds, Verdict,
-                                          as_classifier, check_verdict)
-from rotor_diagnostics.core.features import (FeatureSettings, SubsyncHistory, WindowFeatures,
-                                        plane_features)
+from rotor_diagnostics.core.buffer import ProbeBuffer, ProbeHealth, StreamCounters, fill_nan
+from rotor_diagnostics.core.classifier import (CONDITIONS, OIL_WHIP, OIL_WHIRL, RUB, UNKNOWN, Classifier, Debouncer, RuleClassifier, Verdict, as_classifier, check_verdict)
+from rotor_diagnostics.core.features import SubsyncHistory, WindowFeatures, plane_features
 from rotor_diagnostics.core.keyphasor import irregular_revolutions, pulse_times
 from rotor_diagnostics.core.levels import Level, worst
 from rotor_diagnostics.core.order_tracking import order_track
+from rotor_diagnostics.core.probe_faults import (ProbeFaultDetector, SlowRoll, merge_health, runout_notes)
+from rotor_diagnostics.core.settings import DiagnosticsSettings
 from rotor_diagnostics.core.severity import assess_severity
-from rotor_diagnostics.core.validation import SettingsError, check_order, setting, validate_fields
 from rotor_diagnostics.core.stream import STATIONS, ProbeBlock
 
 CHECKS: tuple[str, ...] = ("condition", "oil whirl", "oil whip", "rub", "vibration level", "probes")
 _CHECK_OF = {OIL_WHIRL: "oil whirl", OIL_WHIP: "oil whip", RUB: "rub"}
-
-
-@dataclass(frozen=True)
-class DiagnosticsSettings:
-    """Everything the pipeline needs; `validate()` names any bad field, value and range.
-
-    Units: s, Hz, r/min; µm for displacement (zero-to-peak radii, except the set-points
-    `alert_um` / `danger_um`, which are peak-to-peak like the ISO zones).
-
-    The defaults are the tuned values (the fault matrix's, config/fault_matrix.yaml): a node
-    started without a parameter file behaves as tuned; a rig's file overrides only what is
-    specific to that rig (f_n, rub stations). `probe_range_um` defaults to 2000 µm, the
-    linear range of a real proximity probe (2 mm); a probe beyond it is not OK.
-    `first_natural_hz` None means: learn it from a run-up. `rub_clearance_um` None means
-    unknown, as for an accidental rub: the rules find rub from the signals alone, and a known
-    clearance only adds the near-clearance indicator.
-    """
-
-    monitored_station: str = setting(
-        "disk_c", "-", "plane whose full spectrum is judged for whirl/whip and published",
-        choices=STATIONS)
-    analysed_stations: tuple[str, ...] = setting(
-        STATIONS, "-", "planes analysed each window", choices=STATIONS, parameter=False)
-    severity_stations: tuple[str, ...] = setting(
-        ("bearing_a", "bearing_d"), "-", "planes judged against the vibration zones",
-        choices=STATIONS, parameter=False)
-    samples_per_rev: int = setting(128, "-", "order-tracking samples per revolution "
-                                   "(× W ≤ 65536)", 16, 1024)
-    window_revolutions: int = setting(32, "rev", "revolutions W per analysis window; order "
-                                      "resolution 1/W", 4, 256)
-    update_period_s: float = setting(0.5, "s", "stream (sim) time between two assessments",
-                                     0.01, 60.0)
-    buffer_s: float = setting(8.0, "s", "stream time kept (and replayed after a settings "
-                              "change)", 0.5, 120.0, parameter=False)
-    keyphasor_delay_samples: float = setting(0.5, "sample", "delay of the keyphasor pulse "
-                                             "behind the mark", 0.0, 2.0, parameter=False)
-    keyphasor_timeout_s: float = setting(1.0, "s", "no keyphasor pulse (or no data) for longer "
-                                         "than this, and the window, is STALE", 0.01, 60.0)
-    probe_range_um: float = setting(2000.0, "µm", "linear range of the probes (a proximity probe's 2 mm); beyond it a "
-                                    "probe is not OK", 0.0, 1e5, low_open=True)
-    flatline_std_um: float = setting(1e-3, "µm", "standard deviation below which a probe is "
-                                     "flat-lined", 0.0, 100.0, parameter=False)
-    flatline_window_s: float = setting(0.2, "s", "stretch over which flat-lining is judged",
-                                       0.001, "buffer_s", parameter=False)
-    max_nan_fraction: float = setting(0.01, "-", "fraction of NaN samples a probe may have and "
-                                      "stay OK", 0.0, 1.0, parameter=False)
-    fault_hold_s: float = setting(1.0, "s", "how long a probe fault is held after it clears",
-                                  0.001, "buffer_s", parameter=False)
-    first_natural_hz: float | None = setting(
-        None, "Hz", "first natural frequency f_n, the oil whip reference; 0 = learn it from a "
-        "run-up (1X Bode plot)", 0.0, 1000.0, low_open=True)
-    learn_first_natural: bool = setting(True, "-", "learn f_n from a run-up when "
-                                        "first_natural_hz is 0")
-    rub_clearance_um: float | None = setting(
-        None, "µm", "radial rotor-stator clearance at the disks if known (extra rub evidence: "
-        "the near-clearance indicator); 0 = unknown, rub from the signals alone", 0.0, 1e5,
-        low_open=True)
-    alert_um: float | None = setting(None, "µm pk-pk", "Alert set-point of peak-to-peak "
-                                     "displacement (with danger_um); 0 = ISO 7919-3 zones",
-                                     0.0, 1e5, low_open=True)
-    danger_um: float | None = setting(None, "µm pk-pk", "Danger set-point of peak-to-peak "
-                                      "displacement (with alert_um); 0 = ISO 7919-3 zones",
-                                      0.0, 1e5, low_open=True)
-    debounce_windows: int = setting(3, "-", "consecutive windows that must agree before a "
-                                    "condition appears or clears", 1, 100)
-    history_s: float = setting(30.0, "s", "stream time over which the sub-synchronous line's "
-                               "trend is judged", 1.0, 3600.0)
-    history_min_amplitude_um: float = setting(2.0, "µm", "smallest line kept in the trend "
-                                              "history", 0.0, 1e4, parameter=False)
-    line_max_jump: float = setting(0.1, "-", "a sighting whose speed moved (|Δ ln n|) by more "
-                                   "than this, or whose |Δ ln f| exceeds |Δ ln n| by more, starts "
-                                   "a new sub-synchronous line",
-                                   0.0, 2.0, low_open=True, parameter=False)
-    line_max_gap_s: float = setting(2.0, "s", "a sighting later than this after the previous "
-                                    "one starts a new sub-synchronous line", 0.0, 3600.0,
-                                    low_open=True, parameter=False)
-    trend_fit_speed_span: float = setting(0.06, "-", "relative speed span of the newest "
-                                          "sightings of a line its trend is fitted on", 0.0,
-                                          10.0, low_open=True, parameter=False)
-    trend_fit_s: float = setting(5.0, "s", "the trend is fitted on sightings no older than "
-                                 "this before the newest", 0.0, 3600.0, low_open=True,
-                                 parameter=False)
-    spectrum_max_hz: float = setting(1000.0, "Hz", "published spectrum covers "
-                                     "-spectrum_max_hz..+spectrum_max_hz", 1.0, 1e5)
-    max_spectrum_points: int = setting(4096, "-", "most bins of the published spectrum",
-                                       256, 65536, parameter=False)
-    rules: RuleThresholds = field(default_factory=RuleThresholds)
-
-    def validate(self) -> None:
-        """Raise SettingsError naming the first field that is wrong."""
-        o = "DiagnosticsSettings"
-        validate_fields(self)
-        for name, value in (("monitored_station", (self.monitored_station,)),
-                            ("severity_stations", self.severity_stations),
-                            ("rules.rub_stations", self.rules.rub_stations)):
-            missing = [s for s in value if s not in self.analysed_stations]
-            if missing:
-                raise SettingsError(f"{o}.{name} = {value!r}: {', '.join(missing)} not in "
-                                    f"analysed_stations {self.analysed_stations!r}")
-        if not self.analysed_stations or not self.severity_stations:
-            raise SettingsError(f"{o}.analysed_stations and severity_stations must not be empty")
-        if self.samples_per_rev * self.window_revolutions > 65536:
-            raise SettingsError(f"{o}.samples_per_rev × window_revolutions = "
-                                f"{self.samples_per_rev * self.window_revolutions} exceeds 65536 points")
-        if (self.alert_um is None) != (self.danger_um is None):
-            raise SettingsError(f"{o}.alert_um = {self.alert_um!r} and danger_um = {self.danger_um!r}: "
-                                "give both set-points or neither (neither = ISO 7919-3 zones)")
-        if self.alert_um is not None:
-            check_order(o, "alert_um", self.alert_um, "danger_um", self.danger_um)
-        if not isinstance(self.rules, RuleThresholds):
-            raise SettingsError(f"{o}.rules = {self.rules!r} is not a RuleThresholds")
-        self.rules.validate()
-
-    def buffer_settings(self) -> BufferSettings:
-        return BufferSettings(capacity_s=self.buffer_s, probe_range_um=self.probe_range_um,
-                              flatline_std_um=self.flatline_std_um,
-                              flatline_window_s=self.flatline_window_s,
-                              max_nan_fraction=self.max_nan_fraction,
-                              keyphasor_timeout_s=self.keyphasor_timeout_s,
-                              fault_hold_s=self.fault_hold_s)
-
-    def feature_settings(self) -> FeatureSettings:
-        return FeatureSettings(rub_clearance_um=self.rub_clearance_um,
-                               max_spectrum_points=self.max_spectrum_points)
 
 
 @dataclass(frozen=True)
@@ -239,6 +113,8 @@ class DiagnosticsPipeline:
         self.settings.validate()
         s = self.settings
         self.buffer = ProbeBuffer(s.buffer_settings())
+        self.probe_faults = ProbeFaultDetector(s.probe_fault_settings())
+        self.slow_roll = SlowRoll(s.probe_fault_settings(), s.update_period_s)
         self.classifier: Classifier = RuleClassifier(s.rules) if classifier is None \
             else as_classifier(classifier, s.rules)
         self._debouncer = Debouncer(s.debounce_windows)
@@ -270,6 +146,7 @@ class DiagnosticsPipeline:
         if self.buffer.counters.time_resets != self._resets:
             self._resets = self.buffer.counters.time_resets
             self._history.clear()
+            self.probe_faults.clear()
             self._last_emit = None
         if self._last_emit is not None and now - self._last_emit < self.settings.update_period_s - 1e-9:
             return None
@@ -298,8 +175,10 @@ class DiagnosticsPipeline:
         return result
 
     def health(self) -> dict[str, ProbeHealth]:
-        """Current ProbeHealth of every station."""
-        return {s: self.buffer.health(s) for s in STATIONS}
+        """Current ProbeHealth of every station (buffer checks, waveform checks, runout)."""
+        self.probe_faults.judge(self.buffer.window(), self.buffer.sample_period_s)
+        return {s: merge_health(self.buffer.health(s), self.probe_faults, self.slow_roll)
+                for s in STATIONS}
 
     # ------------------------------------------------------------------ analysis
     def _assess(self, now: float) -> Assessment | None:
@@ -313,6 +192,7 @@ class DiagnosticsPipeline:
             return None
         pulses = pulse_times(win.time_s, win.keyphasor, dt, s.keyphasor_delay_samples)
         pulses = pulses[pulses >= win.time_s[0] - 0.5 * dt]
+        self.slow_roll.observe(win, pulses)
         w = s.window_revolutions
         if pulses.shape[0] < w + 1:
             if self.buffer.span_s >= s.buffer_s - 2.0 * dt:
@@ -329,6 +209,7 @@ class DiagnosticsPipeline:
         rows = sorted({r for st in s.analysed_stations for r in (2 * STATIONS.index(st),
                                                                  2 * STATIONS.index(st) + 1)})
         seg = np.vstack([fill_nan(win.displacement_um[r, i0:i1]) for r in rows])
+        seg = self.slow_roll.compensate(seg_t, seg, rows, bounds)
         tracked = order_track(seg_t, seg, bounds, s.samples_per_rev, w)
         if tracked is None:
             return None
@@ -342,9 +223,12 @@ class DiagnosticsPipeline:
             planes[st] = plane_features(st, seg[ix], seg[iy], dt, tracked.signals_um[ix],
                                         tracked.signals_um[iy], tracked, self._features)
         speed = tracked.mean_speed_rpm
-        monitored = planes.get(s.monitored_station)
+        station = self._monitored_station(planes)
+        monitored = planes.get(station)
         if monitored is not None:
             self._history.add(tracked.end_time_s, speed, monitored.subsync_hz, monitored.noise_floor_um)
+        if station == s.monitored_station and monitored is not None:
+            # the Bode plot is of one plane: a fall-back plane's 1X is not added to it
             one = monitored.harmonic(1)
             self._learner.add(speed, one.forward_um, (-one.forward_phase_deg) % 360.0)
         fn, source = self._first_natural()
@@ -352,7 +236,7 @@ class DiagnosticsPipeline:
         features = WindowFeatures(
             time_s=tracked.end_time_s, start_time_s=tracked.start_time_s, speed_rpm=speed,
             speed_min_rpm=float(per_rev.min()), speed_max_rpm=float(per_rev.max()),
-            window_revolutions=w, monitored_station=s.monitored_station, planes=planes,
+            window_revolutions=w, monitored_station=station, planes=planes,
             subsync_trend=self._history.trend(), first_natural_hz=fn, first_natural_source=source,
             rub_clearance_um=s.rub_clearance_um)
         raw = check_verdict(self.classifier.update(features), f"classifier {self.classifier!r} ")
@@ -366,6 +250,15 @@ class DiagnosticsPipeline:
         statuses.append(self._severity_status(features, health))
         statuses.append(self._probe_status(health, ""))
         return Assessment(now, verdict.condition, statuses, spectrum, features, verdict, health)
+
+    def _monitored_station(self, planes: Mapping[str, Any]) -> str:
+        """The configured monitored plane, or while its probes are not OK the first analysed
+        plane that is: the other disk(s) first, then the bearings."""
+        wanted = self.settings.monitored_station
+        if wanted in planes:
+            return wanted
+        order = sorted(planes, key=lambda st: (not st.startswith("disk"), STATIONS.index(st)))
+        return order[0] if order else wanted
 
     def _first_natural(self) -> tuple[float | None, str]:
         if self.settings.first_natural_hz is not None:
@@ -452,6 +345,8 @@ class DiagnosticsPipeline:
         new_nan = nan_total - self._reported_nan
         self._reported, self._reported_nan = counters, nan_total
         bad = [h for st, h in health.items() if st in self.settings.analysed_stations and not h.ok]
+        noted = [n for st, h in health.items() if h.ok and st in self.settings.analysed_stations
+                 for n in runout_notes(h)]
         values: dict[str, Any] = dict(counters.__dict__)
         values["nan_samples"] = nan_total
         for st, h in health.items():
@@ -465,10 +360,12 @@ class DiagnosticsPipeline:
                     for h in bad]
         if bad:
             level = Level.ERROR
-        elif any_h.keyphasor_missing or reason.startswith("keyphasor") or new_events > 0 or new_nan > 0:
+        elif any_h.keyphasor_missing or reason.startswith("keyphasor") or new_events > 0 or new_nan > 0 \
+                or noted:
             level = Level.WARN
         else:
             level = Level.OK
+        messages += noted
         if any_h.keyphasor_missing:
             messages.append(f"keyphasor missing (no pulse for more than {self.settings.keyphasor_timeout_s:g} s)")
         elif reason.startswith("keyphasor"):

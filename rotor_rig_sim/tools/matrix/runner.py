@@ -17,7 +17,8 @@ import numpy as np
 
 from rotor_diagnostics.jobs.executor import open_executor, run_tasks
 from rotor_diagnostics.core.monitor import Monitor, classifier_factory
-from rotor_diagnostics.core.pipeline import Assessment, DiagnosticsSettings
+from rotor_diagnostics.core.pipeline import Assessment
+from rotor_diagnostics.core.settings import DiagnosticsSettings
 from rotor_diagnostics.core.stream import ProbeBlock
 from rotor_diagnostics.core.scoring import EvaluationResult, ScenarioRun, WindowRecord, score
 from rotor_rig_sim.core.config import RigConfig

@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from rotor_diagnostics.core.classifier import RuleThresholds
-from rotor_diagnostics.core.pipeline import DiagnosticsSettings
+from rotor_diagnostics.core.settings import DiagnosticsSettings
 from rotor_rig_sim.core.config import ConfigError, RigConfig, load_config, read_yaml, resolve_config_path
 from rotor_rig_sim.core.scenario import ScenarioError, scenario_from_dict
 from rotor_rig_sim.core.simulator import LIMITS, LiveParameters, ParameterError, validate_change
