@@ -234,6 +234,68 @@ scenarios:
   - {name: ho_tr_heavy_rub_1300, rig: test_rig_heavy, seed: 337, noise_um: 2.0,
      description: "heavier rotor, bar at 0.27 mm",
      start: {speed_rpm: 1300, rub_clearance: 0.27e-3}, end_s: 35}
+  # ---------------------------------------------------------------- test_rig, probe faults
+  # Other channels, magnitudes, speeds, seeds and noise than the probe-fault tests and the
+  # shipped probe_* scenarios. The rotor is healthy (or whirls): no fault alarm may follow.
+  - name: ho_tr_probe_dead_bearing_a_y
+    rig: test_rig
+    seed: 341
+    noise_um: [1.0, 5.0]
+    healthy: true
+    start: {speed_rpm: 1250}
+    steps: [{at_s: 10.0, set: {probe_fault_channel: 2, probe_fault_kind: 1}}]
+    end_s: 40
+  - name: ho_tr_probe_saturated_disk_b_x
+    rig: test_rig
+    seed: 342
+    noise_um: 1.0
+    healthy: true
+    start: {speed_rpm: 1400}
+    steps: [{at_s: 8.0, set: {probe_fault_channel: 3, probe_fault_kind: 2, probe_fault_range_um: 200.0}}]
+    end_s: 40
+  - name: ho_tr_probe_spikes_disk_c_y
+    rig: test_rig
+    seed: 343
+    noise_um: [0.2, 2.0]
+    healthy: true
+    start: {speed_rpm: 1100}
+    steps: [{at_s: 8.0, set: {probe_fault_channel: 6, probe_fault_kind: 3, probe_spike_um: 40.0,
+                              probe_spike_rate_hz: 3.0}}]
+    end_s: 40
+  - name: ho_tr_probe_drift_bearing_a_x
+    rig: test_rig
+    seed: 344
+    noise_um: 1.0
+    healthy: true
+    start: {speed_rpm: 1300}
+    steps: [{at_s: 8.0, set: {probe_fault_channel: 1, probe_fault_kind: 4, probe_drift_um_per_s: 6.0}}]
+    end_s: 40
+  - name: ho_tr_probe_runout_disk_c_x
+    rig: test_rig
+    seed: 345
+    noise_um: 2.0
+    healthy: true
+    description: run-up from rest with 8 um of runout on disk_c_x
+    from_rest: true
+    start: {speed_rpm: 0, probe_fault_channel: 5, probe_fault_kind: 5, probe_runout_um: 8.0}
+    steps: [{at_s: 0.0, set: {speed_rpm: 1500, speed_ramp_rpm_per_s: 60}}]
+    end_s: 40
+  - name: ho_tr_keyphasor_lost_1400
+    rig: test_rig
+    seed: 346
+    noise_um: 1.0
+    healthy: true
+    start: {speed_rpm: 1400}
+    steps: [{at_s: 12.0, set: {keyphasor_lost: 1}}, {at_s: 20.0, set: {keyphasor_lost: 0}}]
+    end_s: 40
+  - name: ho_tr_whirl_dead_disk_c_y
+    rig: test_rig
+    seed: 347
+    noise_um: 1.0
+    description: whirl at 2100 r/min, disk_c_y dead from 10 s (judged from disk_b)
+    start: {speed_rpm: 2100, rub_clearance: 10.0e-3}
+    steps: [{at_s: 10.0, set: {probe_fault_channel: 6, probe_fault_kind: 1}}]
+    end_s: 40
   # ---------------------------------------------------------------- paper_rig
   - {name: ho_pr_healthy_1500, rig: paper_rig, seed: 401, noise_um: [0.2, 2.0], healthy: true,
      start: {speed_rpm: 1500}, end_s: 100}

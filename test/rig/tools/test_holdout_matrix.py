@@ -20,3 +20,17 @@ def test_it_covers_both_rigs_variants_faults_and_enough_healthy_time() -> None:
     assert sum(s.end_s for s in held_out.scenarios if s.healthy) >= 1800.0   # the FA target's base
     truth_rigs = {s.rig for s in held_out.scenarios if not s.healthy}
     assert truth_rigs >= {"test_rig", "paper_rig", "test_rig_stiff", "test_rig_soft"}
+
+
+def test_it_holds_probe_faults_with_a_healthy_rotor_and_with_whirl() -> None:
+    held_out = load_matrix("fault_matrix_holdout.yaml")
+
+    def faulted(scenario) -> bool:
+        changes = [dict(scenario.start)] + [dict(c) for _, c in scenario.steps]
+        return any(c.get("probe_fault_kind", 0) or c.get("keyphasor_lost", 0) for c in changes)
+
+    with_faults = [s for s in held_out.scenarios if faulted(s)]
+    kinds = {int(c["probe_fault_kind"]) for s in with_faults
+             for c in [dict(s.start)] + [dict(c) for _, c in s.steps] if "probe_fault_kind" in c}
+    assert kinds >= {1, 2, 3, 4, 5}
+    assert any(s.healthy for s in with_faults) and any(not s.healthy for s in with_faults)
