@@ -32,8 +32,11 @@ story on http://127.0.0.1:5006/ while it runs (`--dashboard-port`, 0 = none).
 `--summary-json FILE` writes the same as JSON (phases, verdicts, truth, figures, the
 condition timeline, the nodes' exit codes).
 
-Timing: about 86 s of sim time; at the default real-time factor 3 (the rig paced; it holds
-3-4 on two busy cores) that is 30-40 s of wall time with the start-up. The monitor follows
+Timing: about 86 s of sim time; at the default real-time factor 5 — the highest the rig
+sustains on two cores beside the monitor and the dashboard (it holds 4.9-5.0 with another
+job on both cores; `rotor/rig_state` says `falling_behind` if it cannot) — that is 20-25 s
+of wall time with the start-up; `--realtime-factor 1` to watch the dashboard at the pace of
+a real rig. The monitor follows
 the sub-synchronous line per line and judges its trend on its newest sightings, so the
 whip at 4000 r/min is recognised within seconds of the lock, whatever `history_s` is.
 

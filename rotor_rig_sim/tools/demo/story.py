@@ -13,7 +13,10 @@ PACKAGE = "rotor_monitoring"
 RIG_NODE = "rig_sim"
 DIAG_NODE = "rotor_diagnostics"
 DIAG_PREFIX = f"{DIAG_NODE}: "
-REALTIME_FACTOR = 3.0
+# The highest factor the rig sustains on two cores beside the monitor and the dashboard with
+# margin (measured: 5 asked, 4.93-5.00 achieved with another job loading both cores, all 6
+# phases agreeing; at 8 the rig still held 7.9 but the monitor dropped 3.7 s of blocks).
+REALTIME_FACTOR = 5.0
 READY_TIMEOUT_S = 120.0      # the first start compiles the numba kernels
 SERVICE_TIMEOUT_S = 20.0
 PRINT_EVERY_S = 1.0          # wall seconds between live lines
