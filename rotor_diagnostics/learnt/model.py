@@ -17,6 +17,7 @@ from typing import Any
 
 import joblib
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from rotor_diagnostics.core.classifier import Finding, Verdict
 from rotor_diagnostics.core.conditions import OIL_WHIP
@@ -65,8 +66,10 @@ class LearntClassifier:
         row = feature_row(features)
         x = np.array([[row[c] for c in self.columns]])
         findings = []
-        for condition, model in self.models.items():
-            p = float(model.predict_proba(x)[0, 1])
+        # One row a window: OpenMP threads only cost here (4x slower beside other workers).
+        with threadpool_limits(limits=1, user_api="openmp"):
+            probabilities = {c: float(m.predict_proba(x)[0, 1]) for c, m in self.models.items()}
+        for condition, p in probabilities.items():
             present = p >= self.thresholds[condition]
             evidence = {"probability": round(p, 4), "threshold": self.thresholds[condition],
                         **{name: row[name] for name in self.top_features[condition]}}
