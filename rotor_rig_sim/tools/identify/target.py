@@ -11,6 +11,8 @@ by the same `Summary`, with its `relative`), so differential evolution sees a sl
 
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
+
 import math
 from dataclasses import dataclass
 
@@ -55,14 +57,17 @@ def complex_count(summary: Summary) -> int:
 
 
 @dataclass(frozen=True)
-class Statement:
+class Statement(ABC):
+    """One of the paper's statements: its error in [0, 1] on a candidate's measurements."""
+
     key: str
     text: str
     weight: float = 1.0
     cases: tuple[str, ...] = (BASE,)
 
-    def error(self, m: Measured) -> float:  # pragma: no cover - abstract
-        raise NotImplementedError
+    @abstractmethod
+    def error(self, m: Measured) -> float:
+        """0 when the candidate shows what the statement says, up to 1 at "disagree"."""
 
 
 @dataclass(frozen=True)
