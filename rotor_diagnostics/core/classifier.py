@@ -56,12 +56,14 @@ passes every verdict through a `Debouncer`, so user classifiers are scored on eq
   `rub_clearance_um`, when the operator knows the gap: extra evidence, never required). An
   exact subharmonic (½X or ⅓X within `exact_order_tolerance` and ≥ `rub_subharmonic_ratio`
   × 1X, or ≥ 2 stationary keyphasor dots) is listed as an indicator but never counts alone:
-  it is also an entrained whirl's signature. Full annular rub (dry whip), a finding of its
-  own (detail `full_annular`, ERROR): the strongest reverse line is not a multiple of
-  speed and ≥ `full_annular_reverse_ratio` × the strongest forward line.
+  it is also an entrained whirl's signature. Two rubs are findings of their own (ERROR):
+  dry whip (detail `dry_whip`): the strongest reverse line is not a multiple of speed and
+  ≥ `full_annular_reverse_ratio` × the strongest forward line — backward whirl at the
+  rub's own frequency; full annular rub (detail `full_annular`): with a known clearance,
+  the disk at it in ≥ `full_annular_contact_fraction` of the samples, all around.
 
-Levels while present: oil whirl WARN, oil whip ERROR, partial rub WARN, full annular rub
-ERROR. A window where a line counts but neither whirl nor whip explains it adds a note; the
+Levels while present: oil whirl WARN, oil whip ERROR, partial rub WARN, dry whip and full
+annular rub ERROR. A window where a line counts but neither whirl nor whip explains it adds a note; the
 pipeline then shows the condition check at WARN with the condition still `normal`.
 """
 
@@ -140,8 +142,11 @@ class RuleThresholds:
     rub_line_snr: float = setting(6.0, "-", "2X/3X harmonics indicate rub only from this times "
                                   "the noise floor", 0.0, 1e6)
     full_annular_reverse_ratio: float = setting(1.0, "-", "reverse over forward line from "
-                                                "which rub is full annular", 0.0, 100.0,
-                                                low_open=True)
+                                                "which rub is dry whip (backward whirl)",
+                                                0.0, 100.0, low_open=True)
+    full_annular_contact_fraction: float = setting(0.9, "-", "fraction of samples at a known "
+                                                   "rub clearance from which rub is full "
+                                                   "annular", 0.0, 1.0, low_open=True)
 
     def validate(self) -> None:
         """Raise SettingsError naming the first field outside its range."""

@@ -21,14 +21,16 @@ from rotor_diagnostics.core.verdict import Finding
 _RUB_THRESHOLDS = ("rub_min_1x_um", "rub_harmonic_ratio", "rub_line_snr", "rub_subharmonic_ratio",
                    "exact_order_tolerance", "rub_reverse_fraction", "rub_reverse_subsync_ratio",
                    "rub_flattening",
-                   "rub_near_clearance_fraction", "rub_min_indicators", "full_annular_reverse_ratio")
+                   "rub_near_clearance_fraction", "rub_min_indicators", "full_annular_reverse_ratio",
+                   "full_annular_contact_fraction")
 
 
 @dataclass
 class _RubCase:
     station: str
     indicators: list[str]
-    full_annular: bool
+    full_annular: bool             # in contact all around (a known clearance reached everywhere)
+    dry_whip: bool                 # backward whirl dominating, not tied to speed
     frequency_hz: float
     ratio_to_1x: float
     amplitude_um: float
@@ -36,7 +38,7 @@ class _RubCase:
 
     @property
     def present(self) -> bool:
-        return self.full_annular or bool(self.values.get("sufficient"))
+        return self.full_annular or self.dry_whip or bool(self.values.get("sufficient"))
 
 
 def _reverse_line_off_1x(plane: PlaneFeatures, f1x: float, th: Any) -> Line | None:
@@ -95,13 +97,14 @@ def _rub_case(plane: PlaneFeatures, features: WindowFeatures, th: Any) -> _RubCa
     if near_hit:
         indicators.append("near_clearance")
     rev, fwd = plane.reverse_peak_hz, plane.forward_peak_hz
-    full = False
+    dry_whip = False
     if rev is not None and rev.amplitude_um >= floor:
         order = abs(rev.ratio_to_1x)
         synchronous = abs(order - round(order)) <= 0.05 and round(order) >= 1
-        full = (not synchronous) and rev.amplitude_um >= th.full_annular_reverse_ratio * \
+        dry_whip = (not synchronous) and rev.amplitude_um >= th.full_annular_reverse_ratio * \
             (fwd.amplitude_um if fwd is not None else 0.0)
-    if full and rev is not None:
+    full_annular = near is not None and near >= th.full_annular_contact_fraction
+    if dry_whip and rev is not None:
         freq, amp = rev.frequency_hz, rev.amplitude_um
     elif best_sub is not None:
         freq, amp = best_sub.peak_order * f1x, best_sub.peak_um
@@ -125,7 +128,7 @@ def _rub_case(plane: PlaneFeatures, features: WindowFeatures, th: Any) -> _RubCa
         "sufficient": len([i for i in indicators if i not in ("near_clearance", "subharmonic")])
         >= th.rub_min_indicators or near_hit,
     }
-    return _RubCase(plane.station, indicators, full, freq, freq / f1x if f1x > 0 else float("nan"),
+    return _RubCase(plane.station, indicators, full_annular, dry_whip, freq, freq / f1x if f1x > 0 else float("nan"),
                     amp, values)
 
 
@@ -138,16 +141,22 @@ def rub_finding(features: WindowFeatures, th: Any) -> Finding:
         return Finding(RUB, False, "rub not judged: no rub station with valid probes",
                        {**base, "frequency_hz": float("nan"), "ratio_to_1x": float("nan"),
                         "amplitude_um": float("nan")})
-    best = max(cases, key=lambda c: (c.present, c.full_annular, len(c.indicators), c.amplitude_um))
+    best = max(cases, key=lambda c: (c.present, c.dry_whip or c.full_annular, len(c.indicators),
+                                     c.amplitude_um))
     per_station = "; ".join(f"{c.station}: {','.join(c.indicators) or 'none'}" for c in cases)
     evidence = {**base, "station": best.station, "frequency_hz": best.frequency_hz,
                 "ratio_to_1x": best.ratio_to_1x, "amplitude_um": best.amplitude_um,
                 "indicators": ",".join(best.indicators) or "none", "stations": per_station,
                 **{k: v for k, v in best.values.items() if k != "sufficient"}}
-    if best.full_annular:
-        return Finding(RUB, True, f"full annular rub at {best.station}: reverse whirl "
+    if best.dry_whip:
+        return Finding(RUB, True, f"dry whip at {best.station}: backward whirl "
                        f"{best.frequency_hz:.2f} Hz, {best.amplitude_um:.3g} µm dominates, not tied "
-                       "to speed", evidence, Level.ERROR, "full_annular")
+                       "to speed", evidence, Level.ERROR, "dry_whip")
+    if best.full_annular:
+        return Finding(RUB, True, f"full annular rub at {best.station}: the disk is at the "
+                       f"{features.rub_clearance_um:g} µm clearance in "
+                       f"{best.values['near_clearance_fraction']:.0%} of the samples",
+                       evidence, Level.ERROR, "full_annular")
     if best.present:
         return Finding(RUB, True, f"partial rub at {best.station}: {', '.join(best.indicators)}",
                        evidence, Level.WARN, "partial")

@@ -27,7 +27,7 @@ class Finding:
         evidence: the numbers behind it (frequency_hz, ratio_to_1x, amplitude_um, speed_rpm,
             window_revolutions, and the thresholds the rule applied).
         level: the check's level while present (WARN alert, ERROR danger).
-        detail: refinement, e.g. "partial" / "full_annular" for rub.
+        detail: refinement, e.g. "partial" / "full_annular" / "dry_whip" for rub.
     """
 
     condition: str

@@ -154,14 +154,29 @@ def test_exact_half_order_with_harmonics_is_rub_not_whirl():
     assert ev["keyphasor_dots"] == 2
 
 
-def test_dominant_reverse_whirl_is_full_annular_rub():
+def test_dominant_backward_whirl_not_tied_to_speed_is_dry_whip():
     out = run(planes(disk_b=(Component(order=1, forward_um=10.0), Component(frequency_hz=45.0, reverse_um=60.0))),
               ((0.0, 3300.0),), 4.0)
     assert set(settled(out)) == {"rub"}
     f = out[-1].verdict.finding("rub")
-    assert f.detail == "full_annular"
+    assert f.detail == "dry_whip" and "backward whirl" in f.message
     assert f.evidence["frequency_hz"] == pytest.approx(-45.0, abs=0.2)
     assert out[-1].status("rub").level == Level.ERROR
+
+
+def test_a_disk_at_a_known_clearance_all_around_is_full_annular_rub():
+    """A forward 1X circle of 50 µm around the bearing centre line, the clearance 50 µm:
+    every sample is at the clearance — full annular contact; without the clearance the same
+    motion is a plain unbalance response."""
+    circle = (Component(order=1, forward_um=50.0),)
+    told = run(planes(disk_c=circle), ((0.0, 3300.0),), 3.0,
+               settings=DiagnosticsSettings(rub_clearance_um=50.0))
+    assert set(settled(told)) == {"rub"}
+    f = told[-1].verdict.finding("rub")
+    assert f.detail == "full_annular" and f.evidence["near_clearance_fraction"] > 0.9
+    assert told[-1].status("rub").level == Level.ERROR
+    untold = run(planes(disk_c=circle), ((0.0, 3300.0),), 3.0)
+    assert set(settled(untold)) == {"normal"}
 
 
 def test_whip_and_rub_coexist_and_are_joined_in_fixed_order():
