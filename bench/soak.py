@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import random
 import signal
@@ -78,8 +79,8 @@ class SoakReport:
         memory_ok = all(p.memory_slope_mb_per_h < MEMORY_TARGET_MB_PER_H
                         for p in self.processes.values())
         return (memory_ok and self.bag_damage == "" and self.bag_probe_blocks > 0
-                and self.stale_after_kill_s == self.stale_after_kill_s   # not NaN
-                and self.recovered_after_restart_s == self.recovered_after_restart_s
+                and not math.isnan(self.stale_after_kill_s)
+                and not math.isnan(self.recovered_after_restart_s)
                 and all(p.exit_code == 0 for p in self.processes.values()))
 
 

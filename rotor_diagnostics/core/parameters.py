@@ -45,8 +45,11 @@ class ParameterSpec:
 
     @property
     def constraints(self) -> str:
-        return ("one of " if not isinstance(self.default, list) else "each one of ") + \
-            ", ".join(self.choices) if self.choices else ""
+        """The allowed values of a text (or list) parameter, as its descriptor states them."""
+        if not self.choices:
+            return ""
+        which = "each one of " if isinstance(self.default, list) else "one of "
+        return which + ", ".join(self.choices)
 
 
 def _ros_default(value: Any) -> Any:

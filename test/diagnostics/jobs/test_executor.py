@@ -9,7 +9,6 @@ from __future__ import annotations
 
 import os
 import signal
-import socket
 import subprocess
 import sys
 import threading
@@ -19,6 +18,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
+from support.processes import free_port
 
 from rotor_diagnostics.jobs.executor import (ExecutorError, InlineExecutor, open_executor,
                                              run_tasks)
@@ -33,17 +34,12 @@ BIN = Path(sys.executable).parent
 SWEEP_SPEEDS = np.linspace(300.0, 1500.0, 12)   # paper_rig: P1, whirl and whip points
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
 
 class Cluster:
     """A scheduler and workers as separate process groups on 127.0.0.1."""
 
     def __init__(self, tmp: Path) -> None:
-        self.port = _free_port()
+        self.port = free_port()
         self.address = f"tcp://127.0.0.1:{self.port}"
         self.tmp = tmp
         self.env = {**os.environ, "NUMBA_NUM_THREADS": "1", "DASK_DISTRIBUTED__WORKER__DAEMON": "False"}
@@ -119,7 +115,7 @@ def test_run_tasks_yields_every_result_inline_and_in_processes() -> None:
 
 
 def test_no_scheduler_there_is_a_clear_error() -> None:
-    port = _free_port()
+    port = free_port()
     with pytest.raises(ExecutorError, match=f"tcp://127.0.0.1:{port}.*no Dask scheduler"):
         with open_executor(f"tcp://127.0.0.1:{port}", timeout_s=2.0):
             pass

@@ -19,7 +19,6 @@ import os
 import re
 import shutil
 import signal
-import socket
 import time
 
 import pytest
@@ -32,7 +31,7 @@ from selenium.webdriver.support.ui import Select
 
 from support.bags import write_runup_bag as write_bag
 from support.paths import REPO_ROOT
-from support.processes import subprocess_env
+from support.processes import free_port, subprocess_env
 
 #: Screenshots go to out/screenshots (ignored); ROTOR_UPDATE_SCREENSHOTS=1 writes the
 #: README's copies in docs/figures instead.
@@ -78,11 +77,6 @@ window.__updates = 0; s.connect(s.properties.data.change, () => { window.__updat
 return true;
 """
 
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def browser_paths() -> tuple[str, str]:
