@@ -52,11 +52,18 @@ passes every verdict through a `Debouncer`, so user classifiers are scored on eq
   ≥ `rub_reverse_fraction`, or beside a whirl/whip line a reverse line off −1X of ≥
   `rub_reverse_subsync_ratio` × that line: the backward half of an orbit flattened on the
   bar, or the contact's intermodulation 2·f_w − 1X); orbit flattening ≥ `rub_flattening`;
+  a step in the 1X vector that changes its shape (`core.baseline`: against a steady window
+  at the same speed of the last `step_memory_s`, sin of the angle between the (X, Y)
+  phasor pairs ≥ `rub_shape_change`, and that part of the step ≥ `rub_line_snr` × the noise
+  floor; a change of unbalance scales and turns the 1X vector of both probes alike and
+  keeps it at 0, contact stiffness on one side does not);
   near a known clearance (≥ `rub_near_clearance_fraction` of the samples near
   `rub_clearance_um`, when the operator knows the gap: extra evidence, never required). An
   exact subharmonic (½X or ⅓X within `exact_order_tolerance` and ≥ `rub_subharmonic_ratio`
   × 1X, or ≥ 2 stationary keyphasor dots) is listed as an indicator but never counts alone:
-  it is also an entrained whirl's signature. Two rubs are findings of their own (ERROR):
+  it is also an entrained whirl's signature; a step of the shaft centreline ≥
+  `rub_centreline_shift_um` at the same speed (the mean contact force) likewise, since a
+  changed static load moves it too. Two rubs are findings of their own (ERROR):
   dry whip (detail `dry_whip`): the strongest reverse line is not a multiple of speed and
   ≥ `full_annular_reverse_ratio` × the strongest forward line — backward whirl at the
   rub's own frequency; full annular rub (detail `full_annular`): with a known clearance,
@@ -133,6 +140,14 @@ class RuleThresholds:
                                                low_open=True)
     rub_flattening: float = setting(0.06, "-", "orbit flattening that indicates rub", 0.0, 1.0,
                                     low_open=True)
+    rub_shape_change: float = setting(0.2, "-", "change of the 1X ellipse's shape since a "
+                                      "steady window at the same speed (sin of the angle "
+                                      "between the (X, Y) phasor pairs; 0 for any unbalance "
+                                      "change) that indicates rub", 0.0, 1.0, low_open=True)
+    rub_centreline_shift_um: float = setting(2.0, "µm", "shift of the shaft centreline since "
+                                             "a steady window at the same speed that adds "
+                                             "rub evidence (never alone)", 0.0, 1e4,
+                                             low_open=True)
     rub_near_clearance_fraction: float = setting(0.02, "-", "fraction of samples near "
                                                  "rub_clearance_um that alone means rub",
                                                  0.0, 1.0, low_open=True)

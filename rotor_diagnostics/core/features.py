@@ -207,6 +207,20 @@ class SubsyncTrend:
 
 
 @dataclass(frozen=True)
+class VectorStep:
+    """How a plane's 1X vector and centreline moved since a steady window at the same speed
+    (`rotor_diagnostics.core.baseline`): `shape_change` is 0 for any change of unbalance,
+    `vector_change` = |v − v_ref| / |v_ref|; `reference_1x_um` = |v_ref| (both probes)."""
+
+    reference_time_s: float
+    reference_speed_rpm: float
+    reference_1x_um: float
+    shape_change: float
+    vector_change: float
+    centreline_shift_um: float
+
+
+@dataclass(frozen=True)
 class WindowFeatures:
     """Everything a classifier sees about one analysis window.
 
@@ -222,6 +236,8 @@ class WindowFeatures:
         first_natural_hz: first natural frequency in use, or None if unknown.
         first_natural_source: `"setting"`, `"run-up"` (learnt from a Bode plot) or `"none"`.
         rub_clearance_um: radial rub clearance if configured, else None.
+        vector_steps: each plane's `VectorStep` against a steady window at the same speed
+            (planes without such a window, or in a window that is not steady, are absent).
     """
 
     time_s: float
@@ -236,6 +252,7 @@ class WindowFeatures:
     first_natural_hz: float | None
     first_natural_source: str
     rub_clearance_um: float | None = None
+    vector_steps: Mapping[str, VectorStep] = field(default_factory=dict)
 
     @property
     def running_speed_hz(self) -> float:

@@ -23,10 +23,11 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from rotor_diagnostics.core.baseline import VectorBaseline
 from rotor_diagnostics.core.bode import NaturalFrequencyLearner
 from rotor_diagnostics.core.buffer import ProbeBuffer, ProbeHealth, StreamCounters, fill_nan
 from rotor_diagnostics.core.classifier import (CONDITIONS, OIL_WHIP, OIL_WHIRL, RUB, UNKNOWN, Classifier, Debouncer, RuleClassifier, Verdict, as_classifier, check_verdict)
-from rotor_diagnostics.core.features import SubsyncHistory, WindowFeatures, plane_features
+from rotor_diagnostics.core.features import PlaneFeatures, SubsyncHistory, VectorStep, WindowFeatures, plane_features
 from rotor_diagnostics.core.keyphasor import irregular_revolutions, pulse_times
 from rotor_diagnostics.core.levels import Level, worst
 from rotor_diagnostics.core.order_tracking import order_track
@@ -121,6 +122,8 @@ class DiagnosticsPipeline:
         self._history = SubsyncHistory(s.history_s, s.history_min_amplitude_um, s.rules.subsync_min_snr,
                                        s.line_max_jump, s.line_max_gap_s, s.trend_fit_speed_span,
                                        s.trend_fit_s)
+        self._baseline = VectorBaseline(s.step_memory_s, s.step_speed_tolerance)
+        self._slow_roll_at: float | None = None
         self._learner = NaturalFrequencyLearner()
         self._features = s.feature_settings()
         self._last_emit: float | None = None
@@ -146,6 +149,7 @@ class DiagnosticsPipeline:
         if self.buffer.counters.time_resets != self._resets:
             self._resets = self.buffer.counters.time_resets
             self._history.clear()
+            self._baseline.clear()
             self.probe_faults.clear()
             self._last_emit = None
         if self._last_emit is not None and now - self._last_emit < self.settings.update_period_s - 1e-9:
@@ -233,12 +237,13 @@ class DiagnosticsPipeline:
             self._learner.add(speed, one.forward_um, (-one.forward_phase_deg) % 360.0)
         fn, source = self._first_natural()
         per_rev = tracked.speed_rpm
+        steps = self._vector_steps(tracked.start_time_s, tracked.end_time_s, speed, per_rev, planes)
         features = WindowFeatures(
             time_s=tracked.end_time_s, start_time_s=tracked.start_time_s, speed_rpm=speed,
             speed_min_rpm=float(per_rev.min()), speed_max_rpm=float(per_rev.max()),
             window_revolutions=w, monitored_station=station, planes=planes,
             subsync_trend=self._history.trend(), first_natural_hz=fn, first_natural_source=source,
-            rub_clearance_um=s.rub_clearance_um)
+            rub_clearance_um=s.rub_clearance_um, vector_steps=steps)
         raw = check_verdict(self.classifier.update(features), f"classifier {self.classifier!r} ")
         verdict = self._debouncer.apply(raw)
         spectrum = None
@@ -259,6 +264,18 @@ class DiagnosticsPipeline:
             return wanted
         order = sorted(planes, key=lambda st: (not st.startswith("disk"), STATIONS.index(st)))
         return order[0] if order else wanted
+
+    def _vector_steps(self, start_s: float, end_s: float, speed_rpm: float, per_rev_rpm: np.ndarray,
+                      planes: Mapping[str, PlaneFeatures]) -> dict[str, VectorStep]:
+        """Each plane's 1X-vector and centreline step (core.baseline); a new slow-roll vector
+        changes what the probes read, so the references are dropped with it."""
+        learnt = self.slow_roll.vectors.time_s if self.slow_roll.vectors is not None else None
+        if learnt != self._slow_roll_at:
+            self._slow_roll_at = learnt
+            self._baseline.clear()
+        spread = float(per_rev_rpm.max() - per_rev_rpm.min()) / speed_rpm if speed_rpm > 0 else np.inf
+        return self._baseline.update(start_s, end_s, speed_rpm,
+                                     spread <= self.settings.step_speed_tolerance, planes)
 
     def _first_natural(self) -> tuple[float | None, str]:
         if self.settings.first_natural_hz is not None:

@@ -20,9 +20,12 @@ from rotor_diagnostics.core.verdict import Finding
 
 _RUB_THRESHOLDS = ("rub_min_1x_um", "rub_harmonic_ratio", "rub_line_snr", "rub_subharmonic_ratio",
                    "exact_order_tolerance", "rub_reverse_fraction", "rub_reverse_subsync_ratio",
-                   "rub_flattening",
+                   "rub_flattening", "rub_shape_change", "rub_centreline_shift_um",
                    "rub_near_clearance_fraction", "rub_min_indicators", "full_annular_reverse_ratio",
                    "full_annular_contact_fraction")
+
+
+_EVIDENCE_ONLY = ("near_clearance", "subharmonic", "centreline")
 
 
 @dataclass
@@ -92,6 +95,15 @@ def _rub_case(plane: PlaneFeatures, features: WindowFeatures, th: Any) -> _RubCa
         indicators.append("reverse")
     if moving and plane.orbit.flattening >= th.rub_flattening:
         indicators.append("flattening")
+    step = features.vector_steps.get(plane.station)
+    # The part of the 1X step that no unbalance change explains, shape × |v_ref|, must
+    # stand above noise like a line does.
+    if step is not None and moving and step.shape_change >= th.rub_shape_change and \
+            step.reference_1x_um >= th.rub_min_1x_um and \
+            step.shape_change * step.reference_1x_um >= th.rub_line_snr * plane.noise_floor_um:
+        indicators.append("1x_shape")
+    if step is not None and step.centreline_shift_um >= th.rub_centreline_shift_um:
+        indicators.append("centreline")
     near = plane.orbit.near_clearance_fraction
     near_hit = near is not None and near >= th.rub_near_clearance_fraction
     if near_hit:
@@ -123,9 +135,14 @@ def _rub_case(plane: PlaneFeatures, features: WindowFeatures, th: Any) -> _RubCa
         "third_x_um": plane.fractional_line(1.0 / 3.0).forward_um,
         "reverse_forward_1x": plane.reverse_forward_1x,
         "reverse_forward_2x": plane.reverse_forward_2x,
+        "shape_change_1x": step.shape_change if step else float("nan"),
+        "vector_change_1x": step.vector_change if step else float("nan"),
+        "centreline_shift_um": step.centreline_shift_um if step else float("nan"),
+        "step_reference_time_s": step.reference_time_s if step else float("nan"),
         # An exact ½X / ⅓X with stationary dots is also the signature of a whirl entrained at
-        # ½X, so it adds evidence beside another indicator but never counts on its own.
-        "sufficient": len([i for i in indicators if i not in ("near_clearance", "subharmonic")])
+        # ½X, and a centreline shift that of a changed static load (preload, alignment), so
+        # each adds evidence beside another indicator but never counts on its own.
+        "sufficient": len([i for i in indicators if i not in _EVIDENCE_ONLY])
         >= th.rub_min_indicators or near_hit,
     }
     return _RubCase(plane.station, indicators, full_annular, dry_whip, freq, freq / f1x if f1x > 0 else float("nan"),

@@ -119,6 +119,13 @@ class DiagnosticsSettings:
     trend_fit_s: float = setting(5.0, "s", "the trend is fitted on sightings no older than "
                                  "this before the newest", 0.0, 3600.0, low_open=True,
                                  parameter=False)
+    step_memory_s: float = setting(60.0, "s", "stream time over which each plane's steady "
+                                   "windows are kept as references for a step in its 1X "
+                                   "vector or centreline", 1.0, 3600.0)
+    step_speed_tolerance: float = setting(0.005, "-", "relative speed difference within "
+                                          "which a window is steady and two windows are at "
+                                          "the same speed", 0.0, 0.1, low_open=True,
+                                          parameter=False)
     spectrum_max_hz: float = setting(1000.0, "Hz", "published spectrum covers "
                                      "-spectrum_max_hz..+spectrum_max_hz", 1.0, 1e5)
     max_spectrum_points: int = setting(4096, "-", "most bins of the published spectrum",
