@@ -40,9 +40,11 @@ from __future__ import annotations
 from dataclasses import dataclass, replace
 
 import numpy as np
+from numba import njit
 from scipy.interpolate import CubicSpline
 
 from rotor_diagnostics.core.buffer import ProbeHealth, fill_nan
+from rotor_diagnostics.core.numeric import median
 from rotor_diagnostics.core.stream import DISPLACEMENT_CHANNELS, STATIONS, ProbeBlock
 
 SLOW_ROLL_ORDERS = 5
@@ -80,32 +82,51 @@ def spike_counts(d: np.ndarray, threshold_mad: float, min_um: float) -> np.ndarr
     A sample counts when its second difference is an outlier in its own channel and not
     in the other probe of the same plane (rows paired 0–1, 2–3 …).
     """
-    n_ch, n = d.shape
-    if n < 5:
-        return np.zeros(n_ch, dtype=np.int64)
-    r = d[:, :-2] - 2.0 * d[:, 1:-1] + d[:, 2:]
-    # r of a vibration sampled far above its orders is centred on 0: its robust sigma is
-    # 1.4826 × the median of |r|, estimated on every 4th sample (±1.5 % is plenty), from the
-    # samples that move: a stretch stuck on one value (a rail, a dead spell) has r = 0 and
-    # says nothing of the noise.
-    dev = np.abs(r)
-    sample = dev[:, ::4]
-    sigma = _MAD_TO_STD * np.median(sample, axis=1, keepdims=True)
-    for row in np.flatnonzero(np.mean(sample == 0.0, axis=1) > 0.01):
-        moving = sample[row][sample[row] != 0.0]
-        sigma[row] = _MAD_TO_STD * np.median(moving) if moving.size else 0.0
-    limit = np.maximum(threshold_mad * sigma, 2.0 * min_um)
-    out = dev > limit
-    # a spike of height S gives (S, −2S, S): keep the centre, the largest of three
-    peak = out.copy()
-    peak[:, 1:] &= dev[:, 1:] >= dev[:, :-1]
-    peak[:, :-1] &= dev[:, :-1] > dev[:, 1:]
-    partner = out.reshape(n_ch // 2, 2, -1)[:, ::-1].reshape(n_ch, -1)
-    near = partner.copy()          # the partner probe is an outlier within ±2 samples
-    for k in (1, 2):
-        near[:, k:] |= partner[:, :-k]
-        near[:, :-k] |= partner[:, k:]
-    return np.count_nonzero(peak & ~near, axis=1)
+    if d.shape[1] < 5:
+        return np.zeros(d.shape[0], dtype=np.int64)
+    dev = [_second_difference(row) for row in d]
+    limit = [max(threshold_mad * _robust_sigma(row), 2.0 * min_um) for row in dev]
+    return np.array([_isolated_peaks(dev[c], limit[c], dev[c ^ 1], limit[c ^ 1])
+                     for c in range(d.shape[0])], dtype=np.int64)
+
+
+def _robust_sigma(dev: np.ndarray) -> float:
+    """Robust sigma of a second difference that is centred on 0 (a vibration sampled far
+    above its orders): 1.4826 × the median of |r|, on every 4th sample (±1.5 % is plenty),
+    from the samples that move: a stretch stuck on one value (a rail, a dead spell) has
+    r = 0 and says nothing of the noise."""
+    sample = dev[::4]
+    if np.mean(sample == 0.0) > 0.01:
+        sample = sample[sample != 0.0]
+        if sample.size == 0:
+            return 0.0
+    return _MAD_TO_STD * median(sample)
+
+
+@njit(cache=True)
+def _second_difference(x: np.ndarray) -> np.ndarray:
+    """|x[n−1] − 2x[n] + x[n+1]|, shape (samples − 2,)."""
+    dev = np.empty(x.shape[0] - 2)
+    for i in range(dev.shape[0]):
+        dev[i] = abs(x[i] - 2.0 * x[i + 1] + x[i + 2])
+    return dev
+
+
+@njit(cache=True)
+def _isolated_peaks(dev: np.ndarray, limit: float, partner: np.ndarray, partner_limit: float) -> int:
+    """The outliers (dev > limit) that are the largest of their neighbours — a spike of
+    height S gives (S, −2S, S): the centre is counted — while the partner probe has no
+    outlier within ±2 samples."""
+    m, count = dev.shape[0], 0
+    for i in range(m):
+        v = dev[i]
+        if v <= limit or (i > 0 and v < dev[i - 1]) or (i < m - 1 and v <= dev[i + 1]):
+            continue
+        quiet = True
+        for j in range(max(i - 2, 0), min(i + 3, m)):
+            quiet = quiet and partner[j] <= partner_limit
+        count += quiet
+    return count
 
 
 def clip_fractions(d: np.ndarray, min_entries: int = 3) -> np.ndarray:
@@ -117,15 +138,50 @@ def clip_fractions(d: np.ndarray, min_entries: int = 3) -> np.ndarray:
     """
     if d.shape[1] == 0:
         return np.zeros(d.shape[0])
-    hi = d.max(axis=1, keepdims=True)
-    lo = d.min(axis=1, keepdims=True)
+    hi = d.max(axis=1)
+    lo = d.min(axis=1)
     tol = 1e-9 * np.maximum(np.maximum(np.abs(hi), np.abs(lo)), 1.0)
+    counts = np.array([_rail_counts(row, top, bottom)
+                       for row, top, bottom in zip(d, hi - tol, lo + tol)]).T
     out = np.zeros(d.shape[0])
-    for on in (d >= hi - tol, d <= lo + tol):
-        entries = np.count_nonzero(on[:, 1:] & ~on[:, :-1], axis=1) + on[:, 0]
-        fraction = on.mean(axis=1)
+    for on, entries in (counts[:2], counts[2:]):
+        fraction = on / d.shape[1]
         out = np.maximum(out, np.where((entries >= min_entries) | (fraction >= 0.5), fraction, 0.0))
     return out
+
+
+@njit(cache=True)
+def _rail_counts(x: np.ndarray, top: float, bottom: float) -> tuple[int, int, int, int]:
+    """Samples at or above `top`, arrivals there, the same at or below `bottom`."""
+    was_hi, was_lo = x[0] >= top, x[0] <= bottom
+    on_hi, on_lo = int(was_hi), int(was_lo)
+    in_hi, in_lo = on_hi, on_lo
+    for i in range(1, x.shape[0]):
+        now_hi, now_lo = x[i] >= top, x[i] <= bottom
+        on_hi += now_hi
+        on_lo += now_lo
+        in_hi += now_hi > was_hi
+        in_lo += now_lo > was_lo
+        was_hi, was_lo = now_hi, now_lo
+    return on_hi, in_hi, on_lo, in_lo
+
+
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def _std(x: np.ndarray) -> float:
+    """Standard deviation (two passes, no temporary array)."""
+    mean = x.sum() / x.shape[0]
+    acc = 0.0
+    for i in range(x.shape[0]):
+        acc += (x[i] - mean) ** 2
+    return np.sqrt(acc / x.shape[0])
+
+
+def fill_nan_rows(d: np.ndarray) -> np.ndarray:
+    """`fill_nan` of every row; d itself (a view, no copy) when it holds no NaN, the common
+    case: a NaN anywhere makes the sum NaN."""
+    if not np.isnan(np.sum(d)):
+        return d
+    return np.vstack([fill_nan(row) for row in d])
 
 
 def revolution_means(t: np.ndarray, d: np.ndarray, pulse_index: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -177,8 +233,8 @@ class ProbeFaultDetector:
         s = self.settings
         found: dict[int, dict[str, str]] = {}
         n = min(window.n_samples, max(5, int(round(s.spike_window_s / sample_period_s))))
-        d = np.vstack([fill_nan(row) for row in window.displacement_um[:, -n:]])
-        moving = d.std(axis=1) >= s.flatline_std_um
+        d = fill_nan_rows(window.displacement_um[:, -n:])
+        moving = np.array([_std(row) for row in d]) >= s.flatline_std_um
         spikes = spike_counts(d, s.spike_threshold_mad, s.spike_min_um)
         clipped = clip_fractions(d)
         for row in range(d.shape[0]):
@@ -213,12 +269,14 @@ class ProbeFaultDetector:
         periods = np.diff(t[pulses])
         if np.ptp(periods) > s.drift_max_speed_change * periods.mean():
             return {}
-        d = np.vstack([fill_nan(row) for row in window.displacement_um[:, -n:]])
+        d = window.displacement_um[:, -n:]
         mid, means = revolution_means(t, d, pulses)
+        if np.isnan(means).any():       # NaN samples in a revolution: interpolate them
+            mid, means = revolution_means(t, fill_nan_rows(d), pulses)
         slope, r2 = drift_fit(mid, means)
         out = {}
         for row in range(slope.shape[0]):
-            others = np.median(np.abs(np.delete(slope, row)))
+            others = median(np.abs(np.delete(slope, row)))
             if abs(slope[row]) > max(s.drift_max_um_per_s, s.drift_isolation * others) \
                     and r2[row] >= s.drift_min_r2:
                 out[row] = (f"gap drift {slope[row]:+.3g} µm/s at constant speed (limit "
