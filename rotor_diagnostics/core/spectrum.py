@@ -22,6 +22,8 @@ import math
 
 import numpy as np
 
+from rotor_diagnostics.core.numeric import median
+
 HZ = "Hz"
 ORDER = "order"
 _HANN_ENBW_BINS = 1.5
@@ -75,20 +77,29 @@ class FullSpectrum:
         """Complex coefficient of the bin nearest `frequency` (exact for on-bin lines)."""
         return complex(self.coefficients[self.index(frequency)])
 
+    @cached_property
+    def _noise_floor_um(self) -> float:
+        return median(self.amplitude_um)
+
     def noise_floor_um(self) -> float:
         """Median bin amplitude: a robust noise floor, since lines occupy few bins."""
-        return float(np.median(self.amplitude_um))
+        return self._noise_floor_um
+
+    @cached_property
+    def _peaks(self) -> np.ndarray:
+        """Indices of the local maxima of the amplitude (every `line` search reads them)."""
+        amp = self.amplitude_um
+        inner = (amp[1:-1] >= amp[:-2]) & (amp[1:-1] >= amp[2:]) & (amp[1:-1] > 0.0)
+        return np.flatnonzero(inner) + 1
 
     def line(self, low: float, high: float) -> Line | None:
         """Strongest local maximum with frequency in [low, high], refined; None if none."""
-        amp = self.amplitude_um
-        peaks = np.zeros(amp.shape[0], dtype=bool)
-        peaks[1:-1] = (amp[1:-1] >= amp[:-2]) & (amp[1:-1] >= amp[2:]) & (amp[1:-1] > 0.0)
-        peaks &= (self.frequency >= low) & (self.frequency <= high)
-        candidates = np.flatnonzero(peaks)
+        peaks = self._peaks
+        f = self.frequency[peaks]
+        candidates = peaks[np.searchsorted(f, low, "left"):np.searchsorted(f, high, "right")]
         if candidates.size == 0:
             return None
-        return self._refine(int(candidates[np.argmax(amp[candidates])]))
+        return self._refine(int(candidates[np.argmax(self.amplitude_um[candidates])]))
 
     def line_near(self, frequency: float, search_bins: int = 1) -> Line:
         """The highest bin within ±`search_bins` of `frequency`, refined."""
@@ -162,9 +173,10 @@ def full_spectrum(x_um: np.ndarray, y_um: np.ndarray, step: float, unit: str) ->
     """
     n = x_um.shape[0]
     w, w_sum = _hann(int(n))
-    z = x_um + 1j * y_um
-    z = z - np.dot(w, z) / w_sum
-    c = np.fft.fftshift(np.fft.fft(z * w)) / w_sum
+    zw = np.empty(n, dtype=np.complex128)
+    np.multiply(x_um - np.dot(w, x_um) / w_sum, w, out=zw.real)
+    np.multiply(y_um - np.dot(w, y_um) / w_sum, w, out=zw.imag)
+    c = np.fft.fftshift(np.fft.fft(zw)) / w_sum
     f = _shifted_frequencies(int(n), float(step))
     return FullSpectrum(frequency=f, coefficients=c, resolution=1.0 / (n * step), unit=unit)
 
@@ -178,7 +190,10 @@ def decimate_mean(values: np.ndarray, factor: int) -> np.ndarray:
         return values
     n = (values.shape[-1] // factor) * factor
     trimmed = values[..., values.shape[-1] - n:]
-    return trimmed.reshape(*values.shape[:-1], n // factor, factor).mean(axis=-1)
+    total = trimmed[..., 0::factor].copy()     # summed in the order np.mean sums a group
+    for k in range(1, factor):
+        total += trimmed[..., k::factor]
+    return total / factor
 
 
 def time_spectrum(x_um: np.ndarray, y_um: np.ndarray, sample_period_s: float,
@@ -191,20 +206,24 @@ def time_spectrum(x_um: np.ndarray, y_um: np.ndarray, sample_period_s: float,
     interest lies far below).
     """
     factor = max(1, int(np.ceil(x_um.shape[0] / max_points)))
-    pair = decimate_mean(np.vstack([x_um, y_um]), factor)
-    spec = full_spectrum(pair[0], pair[1], sample_period_s * factor, HZ)
+    spec = full_spectrum(decimate_mean(x_um, factor), decimate_mean(y_um, factor),
+                         sample_period_s * factor, HZ)
     if factor > 1:
-        gain = _boxcar_gain(spec.frequency, sample_period_s, factor)
+        gain = _boxcar_gain(spec.frequency.shape[0], float(sample_period_s), factor)
         spec = FullSpectrum(spec.frequency, spec.coefficients / gain, spec.resolution, HZ)
     return spec
 
 
-def _boxcar_gain(frequency_hz: np.ndarray, sample_period_s: float, factor: int) -> np.ndarray:
-    """|H(f)| of the mean of `factor` consecutive samples: sin(π f D Δt) / (D sin(π f Δt))."""
-    phase = np.pi * frequency_hz * sample_period_s
+@lru_cache(maxsize=64)
+def _boxcar_gain(n: int, sample_period_s: float, factor: int) -> np.ndarray:
+    """|H(f)| of the mean of `factor` consecutive samples, sin(π f D Δt) / (D sin(π f Δt)),
+    at the n bins of the decimated spectrum; read-only, cached like the bin frequencies."""
+    phase = np.pi * _shifted_frequencies(n, sample_period_s * factor) * sample_period_s
     with np.errstate(invalid="ignore", divide="ignore"):
         gain = np.sin(factor * phase) / (factor * np.sin(phase))
-    return np.where(np.abs(phase) < 1e-12, 1.0, gain)
+    gain = np.where(np.abs(phase) < 1e-12, 1.0, gain)
+    gain.flags.writeable = False
+    return gain
 
 
 def order_spectrum(x_um: np.ndarray, y_um: np.ndarray, samples_per_rev: int) -> FullSpectrum:
