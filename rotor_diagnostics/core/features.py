@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 from typing import Mapping
 
 import numpy as np
+from numba import njit
 
 from rotor_diagnostics.core.order_tracking import OrderTracked
 from rotor_diagnostics.core.spectrum import FullSpectrum, order_spectrum, time_spectrum
@@ -272,16 +273,33 @@ def flattening(x_um: np.ndarray, y_um: np.ndarray, directions: int = 8) -> tuple
     Directions in which the orbit has (almost) no extent, e.g. across a line orbit, are skipped.
     """
     angles = np.pi * np.arange(directions) / directions
-    pair = np.vstack([x_um - x_um.mean(), y_um - y_um.mean()])
-    proj = np.vstack([np.cos(angles), np.sin(angles)]).T @ pair
-    rms = proj.std(axis=1)
+    ptp, rms = _projections(x_um - x_um.mean(), y_um - y_um.mean(), np.cos(angles), np.sin(angles))
     usable = rms > 1e-6 * rms.max() if rms.max() > 0.0 else np.zeros_like(rms, dtype=bool)
     if not usable.any():
         return 0.0, 0.0
     crest = np.full(directions, np.inf)
-    crest[usable] = np.ptp(proj[usable], axis=1) / (2.0 * np.sqrt(2.0) * rms[usable])
+    crest[usable] = ptp[usable] / (2.0 * np.sqrt(2.0) * rms[usable])
     i = int(np.argmin(crest))
     return float(1.0 - crest[i]), float(np.degrees(angles[i]))
+
+
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def _projections(x: np.ndarray, y: np.ndarray, cos: np.ndarray, sin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Peak-to-peak and rms about the mean of the orbit projected on each direction (cos,
+    sin), without forming the projections."""
+    ptp, rms = np.empty(cos.shape[0]), np.empty(cos.shape[0])
+    for k in range(cos.shape[0]):
+        c, s = cos[k], sin[k]
+        total, lo, hi = 0.0, np.inf, -np.inf
+        for i in range(x.shape[0]):
+            p = c * x[i] + s * y[i]
+            total += p
+            lo, hi = min(lo, p), max(hi, p)
+        mean, acc = total / x.shape[0], 0.0
+        for i in range(x.shape[0]):
+            acc += (c * x[i] + s * y[i] - mean) ** 2
+        ptp[k], rms[k] = hi - lo, np.sqrt(acc / x.shape[0])
+    return ptp, rms
 
 
 def keyphasor_dots(x_dots_um: np.ndarray, y_dots_um: np.ndarray, scale_um: float,
