@@ -24,6 +24,7 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from rotor_diagnostics.core.stream import DISPLACEMENT_CHANNELS, STATIONS, ProbeBlock
 
@@ -130,11 +131,10 @@ class ProbeBuffer:
         self._reject_streak = 0
         self._recent.append(_block_key(t, d, k))
         self._counts["blocks_accepted"] += 1
-        self._nan_samples += np.isnan(d).sum(axis=1)
-        self._range_samples += (np.abs(d) > self.settings.probe_range_um).sum(axis=1)
-        pulses = np.flatnonzero(k > 0.5)
-        if pulses.size:
-            self._last_pulse_time = float(t[pulses[-1]])
+        last_pulse = _count_samples(d, k, self.settings.probe_range_um, self._nan_samples,
+                                    self._range_samples)
+        if last_pulse >= 0:
+            self._last_pulse_time = float(t[last_pulse])
         if self._reference_time is None:
             self._reference_time = float(t[0])
         keep_from = self._find_gaps(t, dt)
@@ -153,7 +153,7 @@ class ProbeBuffer:
         n = t.shape[0] if t.ndim == 1 else 0
         if n == 0 or d.shape != (N_DISPLACEMENT, n) or k.shape != (n,):
             return None
-        if not np.all(np.isfinite(t)) or (n > 1 and np.any(np.diff(t) <= 0.0)):
+        if not _increasing(t):
             return None
         return t, d, k
 
@@ -210,14 +210,12 @@ class ProbeBuffer:
             self._counts["gaps"] += 1
             self._counts["gap_time_s"] += float(t[0] - self._last_time - dt)
             self._start = self._end
-        if t.shape[0] > 1:
-            steps = np.diff(t)
-            jumps = np.flatnonzero(steps > limit)
-            if jumps.size:
-                self._counts["gaps"] += int(jumps.size)
-                self._counts["gap_time_s"] += float(np.sum(steps[jumps] - dt))
-                self._start = self._end
-                keep_from = int(jumps[-1]) + 1
+        jumps, missing_s, last = _jumps(t, limit, dt)
+        if jumps:
+            self._counts["gaps"] += jumps
+            self._counts["gap_time_s"] += missing_s
+            self._start = self._end
+            keep_from = last + 1
         return keep_from
 
     def _append(self, t: np.ndarray, d: np.ndarray, k: np.ndarray) -> None:
@@ -321,6 +319,47 @@ class ProbeBuffer:
             flatline=(bool(flat[0]), bool(flat[1])),
             out_of_range=(bool(out_of_range[0]), bool(out_of_range[1])),
             keyphasor_missing=missing, keyphasor_age_s=age, stream=self.counters)
+
+
+@njit(cache=True)
+def _increasing(t: np.ndarray) -> bool:
+    """All times finite and strictly increasing."""
+    if not np.isfinite(t[0]):
+        return False
+    for i in range(1, t.shape[0]):
+        if not (np.isfinite(t[i]) and t[i] > t[i - 1]):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _count_samples(d: np.ndarray, k: np.ndarray, range_um: float, nan_counts: np.ndarray,
+                   range_counts: np.ndarray) -> int:
+    """Add each channel's NaN and out-of-range (|value| > range_um) samples to the counts;
+    return the index of the block's last keyphasor sample, −1 if none."""
+    for c in range(d.shape[0]):
+        nans = out = 0
+        for i in range(d.shape[1]):
+            nans += np.isnan(d[c, i])
+            out += abs(d[c, i]) > range_um
+        nan_counts[c] += nans
+        range_counts[c] += out
+    for i in range(k.shape[0] - 1, -1, -1):
+        if k[i] > 0.5:
+            return i
+    return -1
+
+
+@njit(cache=True)
+def _jumps(t: np.ndarray, limit: float, dt: float) -> tuple[int, float, int]:
+    """Steps of t longer than `limit`: their number, the time they miss (step − dt,
+    summed) and the index before the last one."""
+    count, missing, last = 0, 0.0, -1
+    for i in range(t.shape[0] - 1):
+        step = t[i + 1] - t[i]
+        if step > limit:
+            count, missing, last = count + 1, missing + (step - dt), i
+    return count, missing, last
 
 
 def _block_key(t: np.ndarray, d: np.ndarray, k: np.ndarray) -> tuple[float, float, int, int]:
