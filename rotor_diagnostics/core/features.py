@@ -21,6 +21,7 @@ Conventions (all amplitudes in µm, see `spectrum` for the radius convention):
 
 from __future__ import annotations
 
+import cmath
 import math
 from collections import deque
 from dataclasses import dataclass, field
@@ -30,7 +31,7 @@ import numpy as np
 from numba import njit
 
 from rotor_diagnostics.core.order_tracking import OrderTracked
-from rotor_diagnostics.core.spectrum import FullSpectrum, order_spectrum, time_spectrum
+from rotor_diagnostics.core.spectrum import ORDER, FullSpectrum, full_spectra, time_spectra
 
 FRACTIONAL_ORDERS: tuple[float, ...] = (1.0 / 3.0, 0.5, 2.0 / 3.0, 1.5, 2.5)
 HARMONIC_ORDERS: tuple[int, ...] = (1, 2, 3)
@@ -248,22 +249,22 @@ class WindowFeatures:
         return self.planes.get(self.monitored_station)
 
 
-def _deg(angle_rad: float) -> float:
-    return float(np.degrees(angle_rad))
+def _deg(coefficient: complex) -> float:
+    return math.degrees(cmath.phase(coefficient))
 
 
 def _lag_deg(coefficient: complex) -> float:
-    return float(np.degrees(-np.angle(coefficient)) % 360.0)
+    return math.degrees(-cmath.phase(coefficient)) % 360.0
 
 
 def harmonic_from_spectrum(spec: FullSpectrum, order: int) -> Harmonic:
     """1X/2X/… from the exact bins of an order spectrum (see module docstring)."""
     cp = spec.coefficient(float(order))
     cm = spec.coefficient(-float(order))
-    x = 0.5 * (cp + np.conj(cm))
-    y = (cp - np.conj(cm)) / 2j
-    return Harmonic(order=order, forward_um=abs(cp), forward_phase_deg=_deg(np.angle(cp)),
-                    reverse_um=abs(cm), reverse_phase_deg=_deg(np.angle(cm)),
+    x = 0.5 * (cp + cm.conjugate())
+    y = (cp - cm.conjugate()) / 2j
+    return Harmonic(order=order, forward_um=abs(cp), forward_phase_deg=_deg(cp),
+                    reverse_um=abs(cm), reverse_phase_deg=_deg(cm),
                     x_um=2.0 * abs(x), x_lag_deg=_lag_deg(x), y_um=2.0 * abs(y), y_lag_deg=_lag_deg(y))
 
 
@@ -273,7 +274,7 @@ def flattening(x_um: np.ndarray, y_um: np.ndarray, directions: int = 8) -> tuple
     Directions in which the orbit has (almost) no extent, e.g. across a line orbit, are skipped.
     """
     angles = np.pi * np.arange(directions) / directions
-    ptp, rms = _projections(x_um - x_um.mean(), y_um - y_um.mean(), np.cos(angles), np.sin(angles))
+    ptp, rms = _projections(x_um, y_um, np.cos(angles), np.sin(angles))
     usable = rms > 1e-6 * rms.max() if rms.max() > 0.0 else np.zeros_like(rms, dtype=bool)
     if not usable.any():
         return 0.0, 0.0
@@ -285,9 +286,10 @@ def flattening(x_um: np.ndarray, y_um: np.ndarray, directions: int = 8) -> tuple
 
 @njit(cache=True, fastmath={"reassoc", "contract"})
 def _projections(x: np.ndarray, y: np.ndarray, cos: np.ndarray, sin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Peak-to-peak and rms about the mean of the orbit projected on each direction (cos,
-    sin), without forming the projections."""
+    """Peak-to-peak and rms about the mean of the orbit (mean removed) projected on each
+    direction (cos, sin), without forming the projections."""
     ptp, rms = np.empty(cos.shape[0]), np.empty(cos.shape[0])
+    x, y = x - x.mean(), y - y.mean()
     for k in range(cos.shape[0]):
         c, s = cos[k], sin[k]
         total, lo, hi = 0.0, np.inf, -np.inf
@@ -313,16 +315,29 @@ def keyphasor_dots(x_dots_um: np.ndarray, y_dots_um: np.ndarray, scale_um: float
     """
     if scale_um <= 0.0:
         return 0
-    dots = x_dots_um + 1j * y_dots_um
-    limit = tolerance * scale_um
     for p in range(1, max_positions + 1):
-        n = (dots.shape[0] // p) * p
-        if n < 3 * p:
+        if x_dots_um.shape[0] < 3 * p:
             break
-        groups = dots[:n].reshape(-1, p)
-        if np.max(np.abs(groups - groups.mean(axis=0))) <= limit:
+        if _dot_spread(x_dots_um, y_dots_um, p) <= tolerance * scale_um:
             return p
     return 0
+
+
+@njit(cache=True)
+def _dot_spread(x: np.ndarray, y: np.ndarray, p: int) -> float:
+    """Largest distance of a dot from the mean of its group — the dots k, k+p, k+2p … of
+    each k < p — over the first whole multiple of p dots."""
+    n = (x.shape[0] // p) * p
+    worst = 0.0
+    for k in range(p):
+        mx = my = 0.0
+        for i in range(k, n, p):
+            mx += x[i]
+            my += y[i]
+        mx, my = mx / (n // p), my / (n // p)
+        for i in range(k, n, p):
+            worst = max(worst, math.hypot(x[i] - mx, y[i] - my))
+    return worst
 
 
 def _line(spec: FullSpectrum, low: float, high: float, f1x_hz: float, to_hz: float) -> SpectralLine | None:
@@ -336,9 +351,20 @@ def _line(spec: FullSpectrum, low: float, high: float, f1x_hz: float, to_hz: flo
                         amplitude_um=found.amplitude_um)
 
 
+def plane_spectra(x_time_um: np.ndarray, y_time_um: np.ndarray, sample_period_s: float,
+                  tracked_x_um: np.ndarray, tracked_y_um: np.ndarray, tracked: OrderTracked,
+                  settings: FeatureSettings) -> list[tuple[FullSpectrum, FullSpectrum]]:
+    """(order, Hz) spectra of several planes (one row each, as `plane_features` takes one
+    plane), each domain in one FFT call for all planes."""
+    orders = full_spectra(tracked_x_um, tracked_y_um, 1.0 / tracked.samples_per_rev, ORDER)
+    hz = time_spectra(x_time_um, y_time_um, sample_period_s, settings.max_spectrum_points)
+    return list(zip(orders, hz))
+
+
 def plane_features(station: str, x_time_um: np.ndarray, y_time_um: np.ndarray,
                    sample_period_s: float, tracked_x_um: np.ndarray, tracked_y_um: np.ndarray,
-                   tracked: OrderTracked, settings: FeatureSettings) -> PlaneFeatures:
+                   tracked: OrderTracked, settings: FeatureSettings,
+                   spectra: tuple[FullSpectrum, FullSpectrum] | None = None) -> PlaneFeatures:
     """Features of one plane from its time record and its order-tracked record.
 
     Args:
@@ -348,11 +374,14 @@ def plane_features(station: str, x_time_um: np.ndarray, y_time_um: np.ndarray,
         tracked_x_um, tracked_y_um: the same signals on the shaft-angle grid.
         tracked: the order-tracking window (speed, S, W).
         settings: measurement settings.
+        spectra: the plane's (order, Hz) spectra if already computed (`plane_spectra`
+            computes those of all planes at once), else they are computed here.
     """
     s_per_rev, revs = tracked.samples_per_rev, tracked.revolutions
     f1x = tracked.mean_speed_rpm / 60.0
-    spec_o = order_spectrum(tracked_x_um, tracked_y_um, s_per_rev)
-    spec_t = time_spectrum(x_time_um, y_time_um, sample_period_s, settings.max_spectrum_points)
+    spec_o, spec_t = spectra or plane_spectra(x_time_um[None], y_time_um[None], sample_period_s,
+                                              tracked_x_um[None], tracked_y_um[None], tracked,
+                                              settings)[0]
     harmonics = tuple(harmonic_from_spectrum(spec_o, m) for m in HARMONIC_ORDERS)
     fractional = []
     for m in FRACTIONAL_ORDERS:

@@ -26,7 +26,7 @@ import numpy as np
 from rotor_diagnostics.core.bode import NaturalFrequencyLearner
 from rotor_diagnostics.core.buffer import ProbeBuffer, ProbeHealth, StreamCounters, fill_nan
 from rotor_diagnostics.core.classifier import (CONDITIONS, OIL_WHIP, OIL_WHIRL, RUB, UNKNOWN, Classifier, Debouncer, RuleClassifier, Verdict, as_classifier, check_verdict)
-from rotor_diagnostics.core.features import SubsyncHistory, WindowFeatures, plane_features
+from rotor_diagnostics.core.features import SubsyncHistory, WindowFeatures, plane_features, plane_spectra
 from rotor_diagnostics.core.keyphasor import irregular_revolutions, pulse_times
 from rotor_diagnostics.core.levels import Level, worst
 from rotor_diagnostics.core.order_tracking import order_track
@@ -215,13 +215,15 @@ class DiagnosticsPipeline:
             return None
         self._window_s = tracked.duration_s
         health = self.health()
-        planes = {}
-        for st in s.analysed_stations:
-            if not health[st].ok:
-                continue
-            ix, iy = rows.index(2 * STATIONS.index(st)), rows.index(2 * STATIONS.index(st) + 1)
-            planes[st] = plane_features(st, seg[ix], seg[iy], dt, tracked.signals_um[ix],
-                                        tracked.signals_um[iy], tracked, self._features)
+        ok = [st for st in s.analysed_stations if health[st].ok]
+        ix = [rows.index(2 * STATIONS.index(st)) for st in ok]
+        iy = [rows.index(2 * STATIONS.index(st) + 1) for st in ok]
+        signals = tracked.signals_um
+        spectra = plane_spectra(seg[ix], seg[iy], dt, signals[ix], signals[iy], tracked,
+                                self._features) if ok else []
+        planes = {st: plane_features(st, seg[i], seg[j], dt, signals[i], signals[j], tracked,
+                                     self._features, spectrum)
+                  for st, i, j, spectrum in zip(ok, ix, iy, spectra)}
         speed = tracked.mean_speed_rpm
         station = self._monitored_station(planes)
         monitored = planes.get(station)
