@@ -17,6 +17,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from rotor_diagnostics.core.keyphasor import grid_times
 
@@ -73,10 +74,22 @@ def resample_linear(time_s: np.ndarray, signals: np.ndarray, at_s: np.ndarray) -
     """
     n = time_s.shape[0]
     idx = np.clip(np.searchsorted(time_s, at_s, side="right") - 1, 0, n - 2)
-    t0 = time_s[idx]
-    frac = (at_s - t0) / (time_s[idx + 1] - t0)
-    left = signals[:, idx]
-    return left + frac * (signals[:, idx + 1] - left)
+    return _interpolate(time_s, signals, at_s, idx)
+
+
+@njit(cache=True)
+def _interpolate(time_s: np.ndarray, signals: np.ndarray, at_s: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """Rows of `signals` at `at_s` on the segments starting at `idx`, without the (m, K)
+    temporaries of the same expression in numpy (same arithmetic, same values)."""
+    out = np.empty((signals.shape[0], at_s.shape[0]))
+    for k in range(at_s.shape[0]):
+        i = idx[k]
+        t0 = time_s[i]
+        frac = (at_s[k] - t0) / (time_s[i + 1] - t0)
+        for r in range(signals.shape[0]):
+            left = signals[r, i]
+            out[r, k] = left + frac * (signals[r, i + 1] - left)
+    return out
 
 
 def order_track(time_s: np.ndarray, signals: np.ndarray, pulses_s: np.ndarray,
