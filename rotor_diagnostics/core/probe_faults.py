@@ -188,10 +188,22 @@ def revolution_means(t: np.ndarray, d: np.ndarray, pulse_index: np.ndarray) -> t
     """(mid time of each whole revolution, channel means per revolution (channels × revs))."""
     if pulse_index.size < 2:
         return np.empty(0), np.empty((d.shape[0], 0))
-    sums = np.add.reduceat(d[:, pulse_index[0]:pulse_index[-1]], pulse_index[:-1] - pulse_index[0], axis=1)
+    sums = np.array([_segment_sums(row, pulse_index) for row in d])
     counts = np.diff(pulse_index)
     mid = 0.5 * (t[pulse_index[:-1]] + t[pulse_index[1:] - 1])
     return mid, sums / counts
+
+
+@njit(cache=True, fastmath={"reassoc"})
+def _segment_sums(x: np.ndarray, bounds: np.ndarray) -> np.ndarray:
+    """Sums of x[bounds[k]:bounds[k + 1]] for every k (np.add.reduceat's sums)."""
+    out = np.empty(bounds.shape[0] - 1)
+    for k in range(out.shape[0]):
+        acc = 0.0
+        for i in range(bounds[k], bounds[k + 1]):
+            acc += x[i]
+        out[k] = acc
+    return out
 
 
 def drift_fit(time_s: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
