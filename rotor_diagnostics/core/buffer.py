@@ -282,17 +282,14 @@ class ProbeBuffer:
         row = 2 * STATIONS.index(station)
         win = self.window()
         dt = self.sample_period_s or 1.0
-        hold = win.displacement_um[row:row + 2, -max(1, int(round(s.fault_hold_s / dt))):]
-        nan_mask = np.isnan(hold)
-        nan_fraction = nan_mask.mean(axis=1) if hold.shape[1] else np.zeros(2)
-        out_of_range = (np.abs(hold) > s.probe_range_um).any(axis=1) if hold.shape[1] else np.zeros(2, bool)
+        n_hold = max(1, int(round(s.fault_hold_s / dt)))
         n_flat = int(round(s.flatline_window_s / dt))
-        flat = np.zeros(2, dtype=bool)
-        if win.n_samples >= n_flat >= 2:
-            recent = win.displacement_um[row:row + 2, -n_flat:]
-            with np.errstate(invalid="ignore"):
-                std = np.nanstd(recent, axis=1) if np.isnan(recent).any() else recent.std(axis=1)
-            flat = std < s.flatline_std_um
+        nan_fraction, out_of_range, flat = np.zeros(2), np.zeros(2, dtype=bool), np.zeros(2, dtype=bool)
+        for i, x in enumerate(win.displacement_um[row:row + 2]):
+            if x.shape[0]:
+                nan_fraction[i], out_of_range[i] = _hold_checks(x[-n_hold:], s.probe_range_um)
+            if win.n_samples >= n_flat >= 2:
+                flat[i] = _nan_std(x[-n_flat:]) < s.flatline_std_um
         reasons: list[str] = []
         for i, axis in enumerate("xy"):
             channel = f"{station}_{axis}"
@@ -351,6 +348,32 @@ def _count_samples(d: np.ndarray, k: np.ndarray, range_um: float, nan_counts: np
 
 
 @njit(cache=True)
+def _hold_checks(x: np.ndarray, range_um: float) -> tuple[float, bool]:
+    """Fraction of NaN samples, and whether any sample is out of range (|x| > range_um)."""
+    nans, out = 0, False
+    for value in x:
+        nans += np.isnan(value)
+        out = out or abs(value) > range_um
+    return nans / x.shape[0], out
+
+
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def _nan_std(x: np.ndarray) -> float:
+    """Standard deviation of the non-NaN samples (NaN if all are NaN), two passes."""
+    count, total = 0, 0.0
+    for value in x:
+        if not np.isnan(value):
+            count, total = count + 1, total + value
+    if count == 0:
+        return np.nan
+    mean, acc = total / count, 0.0
+    for value in x:
+        if not np.isnan(value):
+            acc += (value - mean) ** 2
+    return np.sqrt(acc / count)
+
+
+@njit(cache=True)
 def _jumps(t: np.ndarray, limit: float, dt: float) -> tuple[int, float, int]:
     """Steps of t longer than `limit`: their number, the time they miss (step − dt,
     summed) and the index before the last one."""
@@ -365,7 +388,24 @@ def _jumps(t: np.ndarray, limit: float, dt: float) -> tuple[int, float, int]:
 def _block_key(t: np.ndarray, d: np.ndarray, k: np.ndarray) -> tuple[float, float, int, int]:
     """Identity of a block: its time span and a hash of its samples (a restarted sim can
     reuse the same time stamps with new samples, which is not a duplicate)."""
-    return float(t[0]), float(t[-1]), t.shape[0], hash((d.tobytes(), k.tobytes()))
+    return float(t[0]), float(t[-1]), t.shape[0], _fingerprint(_bits(d), _bits(k))
+
+
+def _bits(values: np.ndarray) -> np.ndarray:
+    """The raw 64-bit patterns of float64 samples (no copy for a contiguous array)."""
+    return np.ascontiguousarray(values).reshape(-1).view(np.uint64)
+
+
+@njit(cache=True)
+def _fingerprint(a: np.ndarray, b: np.ndarray) -> int:
+    """FNV-1a over the 64-bit words of a then b: a hash of the samples without the bytes
+    copies and the SipHash of `hash(d.tobytes())`, which cost more than the rest of push."""
+    h = np.uint64(14695981039346656037)
+    prime = np.uint64(1099511628211)
+    for words in (a, b):
+        for word in words:
+            h = (h ^ word) * prime
+    return h
 
 
 def fill_nan(values: np.ndarray) -> np.ndarray:
