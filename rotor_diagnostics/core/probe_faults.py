@@ -117,15 +117,18 @@ def _isolated_peaks(dev: np.ndarray, limit: float, partner: np.ndarray, partner_
     """The outliers (dev > limit) that are the largest of their neighbours — a spike of
     height S gives (S, −2S, S): the centre is counted — while the partner probe has no
     outlier within ±2 samples."""
-    m, count = dev.shape[0], 0
+    m, count, outliers = dev.shape[0], 0, 0
+    for v in dev:                   # a branch-free pass first: most stretches have none
+        outliers += v > limit
+    if outliers == 0:
+        return 0
     for i in range(m):
         v = dev[i]
-        if v <= limit or (i > 0 and v < dev[i - 1]) or (i < m - 1 and v <= dev[i + 1]):
-            continue
-        quiet = True
-        for j in range(max(i - 2, 0), min(i + 3, m)):
-            quiet = quiet and partner[j] <= partner_limit
-        count += quiet
+        if v > limit and (i == 0 or v >= dev[i - 1]) and (i == m - 1 or v > dev[i + 1]):
+            quiet = True
+            for j in range(max(i - 2, 0), min(i + 3, m)):
+                quiet = quiet and partner[j] <= partner_limit
+            count += quiet
     return count
 
 
@@ -153,16 +156,13 @@ def clip_fractions(d: np.ndarray, min_entries: int = 3) -> np.ndarray:
 @njit(cache=True)
 def _rail_counts(x: np.ndarray, top: float, bottom: float) -> tuple[int, int, int, int]:
     """Samples at or above `top`, arrivals there, the same at or below `bottom`."""
-    was_hi, was_lo = x[0] >= top, x[0] <= bottom
-    on_hi, on_lo = int(was_hi), int(was_lo)
+    on_hi, on_lo = int(x[0] >= top), int(x[0] <= bottom)
     in_hi, in_lo = on_hi, on_lo
-    for i in range(1, x.shape[0]):
-        now_hi, now_lo = x[i] >= top, x[i] <= bottom
-        on_hi += now_hi
-        on_lo += now_lo
-        in_hi += now_hi > was_hi
-        in_lo += now_lo > was_lo
-        was_hi, was_lo = now_hi, now_lo
+    for i in range(1, x.shape[0]):      # no state carried from sample to sample
+        on_hi += x[i] >= top
+        on_lo += x[i] <= bottom
+        in_hi += (x[i] >= top) > (x[i - 1] >= top)
+        in_lo += (x[i] <= bottom) > (x[i - 1] <= bottom)
     return on_hi, in_hi, on_lo, in_lo
 
 
@@ -177,10 +177,7 @@ def _std(x: np.ndarray) -> float:
 
 
 def fill_nan_rows(d: np.ndarray) -> np.ndarray:
-    """`fill_nan` of every row; d itself (a view, no copy) when it holds no NaN, the common
-    case: a NaN anywhere makes the sum NaN."""
-    if not np.isnan(np.sum(d)):
-        return d
+    """`fill_nan` of every row (a copy)."""
     return np.vstack([fill_nan(row) for row in d])
 
 
@@ -245,8 +242,12 @@ class ProbeFaultDetector:
         s = self.settings
         found: dict[int, dict[str, str]] = {}
         n = min(window.n_samples, max(5, int(round(s.spike_window_s / sample_period_s))))
-        d = fill_nan_rows(window.displacement_um[:, -n:])
-        moving = np.array([_std(row) for row in d]) >= s.flatline_std_um
+        d = window.displacement_um[:, -n:]
+        std = np.array([_std(row) for row in d])
+        if np.isnan(std).any():         # NaN samples: interpolate them first
+            d = fill_nan_rows(d)
+            std = np.array([_std(row) for row in d])
+        moving = std >= s.flatline_std_um
         spikes = spike_counts(d, s.spike_threshold_mad, s.spike_min_um)
         clipped = clip_fractions(d)
         for row in range(d.shape[0]):
