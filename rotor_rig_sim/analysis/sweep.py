@@ -37,7 +37,7 @@ from rotor_rig_sim.analysis.result import SweepError, SweepResult, atomic_write
 from rotor_rig_sim.core.config import RigConfig
 from rotor_rig_sim.core.integrator import rk4_step
 from rotor_rig_sim.core.linear import static_equilibrium
-from rotor_rig_sim.core.model import N_PARAMS, N_STATE, build_parameters, rhs
+from rotor_rig_sim.core.model import N_PARAMS, N_STATE, THETA, build_parameters, rhs_at, speed_at
 from rotor_rig_sim.core.simulator import LiveParameters
 
 __all__ = ["DEFAULT_CHUNK_POINTS", "SWEEPABLE", "SweepError", "SweepIncomplete", "SweepResult",
@@ -103,28 +103,42 @@ def _rk4_pair(ta: float, sa: np.ndarray, ha: float, pa: np.ndarray, tb: float, s
     Exactly the operations of `rk4_step` for each point (so each point's result is
     bitwise that of a lone run); interleaved, the two dependency chains overlap in the
     processor, which a lone RK4 chain (latency-bound: each stage waits for the last)
-    leaves idle.
+    leaves idle. The middle stages share their time, so the speed is looked up once for
+    both, and at constant speed their shaft angle too: its cosine and sine are reused.
     """
     n = sa.shape[0]
     ha6 = ha / 6.0
     hb6 = hb / 6.0
-    rhs(ta, sa, pa, wa[0])
-    rhs(tb, sb, pb, wb[0])
+    omega_a, dot_a = speed_at(ta, pa)
+    omega_b, dot_b = speed_at(tb, pb)
+    rhs_at(sa, pa, omega_a, dot_a, math.cos(sa[THETA]), math.sin(sa[THETA]), wa[0])
+    rhs_at(sb, pb, omega_b, dot_b, math.cos(sb[THETA]), math.sin(sb[THETA]), wb[0])
     for i in range(n):
         wa[4, i] = sa[i] + 0.5 * ha * wa[0, i]
         wb[4, i] = sb[i] + 0.5 * hb * wb[0, i]
-    rhs(ta + 0.5 * ha, wa[4], pa, wa[1])
-    rhs(tb + 0.5 * hb, wb[4], pb, wb[1])
+    omega_a, dot_a = speed_at(ta + 0.5 * ha, pa)
+    omega_b, dot_b = speed_at(tb + 0.5 * hb, pb)
+    theta_a, theta_b = wa[4, THETA], wb[4, THETA]
+    ca, sna = math.cos(theta_a), math.sin(theta_a)
+    cb, snb = math.cos(theta_b), math.sin(theta_b)
+    rhs_at(wa[4], pa, omega_a, dot_a, ca, sna, wa[1])
+    rhs_at(wb[4], pb, omega_b, dot_b, cb, snb, wb[1])
     for i in range(n):
         wa[4, i] = sa[i] + 0.5 * ha * wa[1, i]
         wb[4, i] = sb[i] + 0.5 * hb * wb[1, i]
-    rhs(ta + 0.5 * ha, wa[4], pa, wa[2])
-    rhs(tb + 0.5 * hb, wb[4], pb, wb[2])
+    if wa[4, THETA] != theta_a:
+        ca, sna = math.cos(wa[4, THETA]), math.sin(wa[4, THETA])
+    if wb[4, THETA] != theta_b:
+        cb, snb = math.cos(wb[4, THETA]), math.sin(wb[4, THETA])
+    rhs_at(wa[4], pa, omega_a, dot_a, ca, sna, wa[2])
+    rhs_at(wb[4], pb, omega_b, dot_b, cb, snb, wb[2])
     for i in range(n):
         wa[4, i] = sa[i] + ha * wa[2, i]
         wb[4, i] = sb[i] + hb * wb[2, i]
-    rhs(ta + ha, wa[4], pa, wa[3])
-    rhs(tb + hb, wb[4], pb, wb[3])
+    omega_a, dot_a = speed_at(ta + ha, pa)
+    omega_b, dot_b = speed_at(tb + hb, pb)
+    rhs_at(wa[4], pa, omega_a, dot_a, math.cos(wa[4, THETA]), math.sin(wa[4, THETA]), wa[3])
+    rhs_at(wb[4], pb, omega_b, dot_b, math.cos(wb[4, THETA]), math.sin(wb[4, THETA]), wb[3])
     for i in range(n):
         sa[i] += ha6 * (wa[0, i] + 2.0 * wa[1, i] + 2.0 * wa[2, i] + wa[3, i])
         sb[i] += hb6 * (wb[0, i] + 2.0 * wb[1, i] + 2.0 * wb[2, i] + wb[3, i])

@@ -146,20 +146,26 @@ def station_force(i: int, x: float, y: float, vx: float, vy: float, omega: float
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
 def rhs(t: float, s: np.ndarray, p: np.ndarray, ds: np.ndarray) -> None:
-    """ds = d(state)/dt for state s at time t (model.md, dimensional form).
+    """ds = d(state)/dt for state s at time t (model.md, dimensional form)."""
+    omega, omega_dot = speed_at(t, p)
+    rhs_at(s, p, omega, omega_dot, math.cos(s[THETA]), math.sin(s[THETA]), ds)
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def rhs_at(s: np.ndarray, p: np.ndarray, omega: float, omega_dot: float, cos_t: float,
+           sin_t: float, ds: np.ndarray) -> None:
+    """`rhs` given the speed, its rate and cos θ, sin θ of the state's shaft angle (one sine
+    and cosine of θ for both disks: cos(θ + φ), sin(θ + φ) by the addition theorem), so
+    a caller that knows them (RK4's middle stages share θ at constant speed) skips them.
 
     Written straight-line: every input is read into locals before `ds` is written (the
     compiler cannot know that ds and s are different arrays, and would reload s after
     each store), and the four stations' forces are independent, so they overlap.
     """
-    omega, omega_dot = speed_at(t, p)
     x0, x1, x2, x3 = s[0], s[1], s[2], s[3]
     y0, y1, y2, y3 = s[4], s[5], s[6], s[7]
     u0, u1, u2, u3 = s[8], s[9], s[10], s[11]
     v0, v1, v2, v3 = s[12], s[13], s[14], s[15]
-    # One sine and cosine of θ for both disks: cos(θ + φ), sin(θ + φ) by the addition theorem.
-    cos_t = math.cos(s[THETA])
-    sin_t = math.sin(s[THETA])
     fx0, fy0 = station_force(0, x0, y0, u0, v0, omega, p)
     fx1, fy1 = station_force(1, x1, y1, u1, v1, omega, p)
     fx2, fy2 = station_force(2, x2, y2, u2, v2, omega, p)
