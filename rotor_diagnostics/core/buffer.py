@@ -413,9 +413,9 @@ def fill_nan(values: np.ndarray) -> np.ndarray:
 
     All-NaN input gives zeros (the plane is reported not OK by `health` anyway).
     """
-    bad = np.isnan(values)
-    if not bad.any():
+    if not np.isnan(np.sum(values)):      # a NaN anywhere makes the (fast) sum NaN
         return values
+    bad = np.isnan(values)
     good = np.flatnonzero(~bad)
     out = values.copy()
     if good.size == 0:

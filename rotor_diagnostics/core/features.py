@@ -315,9 +315,7 @@ def keyphasor_dots(x_dots_um: np.ndarray, y_dots_um: np.ndarray, scale_um: float
     """
     if scale_um <= 0.0:
         return 0
-    for p in range(1, max_positions + 1):
-        if x_dots_um.shape[0] < 3 * p:
-            break
+    for p in range(1, min(max_positions, x_dots_um.shape[0] // 3) + 1):   # 3 rounds at least
         if _dot_spread(x_dots_um, y_dots_um, p) <= tolerance * scale_um:
             return p
     return 0
@@ -327,15 +325,13 @@ def keyphasor_dots(x_dots_um: np.ndarray, y_dots_um: np.ndarray, scale_um: float
 def _dot_spread(x: np.ndarray, y: np.ndarray, p: int) -> float:
     """Largest distance of a dot from the mean of its group — the dots k, k+p, k+2p … of
     each k < p — over the first whole multiple of p dots."""
-    n = (x.shape[0] // p) * p
-    worst = 0.0
+    rounds, worst = x.shape[0] // p, 0.0
     for k in range(p):
         mx = my = 0.0
-        for i in range(k, n, p):
-            mx += x[i]
-            my += y[i]
-        mx, my = mx / (n // p), my / (n // p)
-        for i in range(k, n, p):
+        for i in range(k, rounds * p, p):
+            mx, my = mx + x[i], my + y[i]
+        mx, my = mx / rounds, my / rounds
+        for i in range(k, rounds * p, p):
             worst = max(worst, math.hypot(x[i] - mx, y[i] - my))
     return worst
 

@@ -13,6 +13,7 @@ and shows at positive frequencies of the full spectrum of z = x + j·y.
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 TWO_PI = 2.0 * np.pi
 
@@ -29,12 +30,22 @@ def pulse_times(time_s: np.ndarray, keyphasor: np.ndarray, sample_period_s: floa
         sample_period_s: sampling period of the stream.
         delay_samples: how many sample periods the pulse sample lags the mark.
     """
-    high = keyphasor > 0.5
-    if high.size == 0:
-        return np.empty(0)
-    rising = high.copy()
-    rising[1:] &= ~high[:-1]
-    return time_s[rising] - delay_samples * sample_period_s
+    return time_s[_rising_edges(keyphasor)] - delay_samples * sample_period_s
+
+
+@njit(cache=True)
+def _rising_edges(keyphasor: np.ndarray) -> np.ndarray:
+    """Indices of the samples > 0.5 whose predecessor is not (the first sample counts if
+    high); one pass, since the pipeline scans its whole buffer every assessment."""
+    out = np.empty(keyphasor.shape[0], dtype=np.int64)
+    n, was_high = 0, False
+    for i in range(keyphasor.shape[0]):
+        high = keyphasor[i] > 0.5
+        if high and not was_high:
+            out[n] = i
+            n += 1
+        was_high = high
+    return out[:n]
 
 
 def speed_per_revolution(pulses_s: np.ndarray) -> np.ndarray:
