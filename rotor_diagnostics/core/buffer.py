@@ -24,6 +24,7 @@ from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from rotor_diagnostics.core.stream import DISPLACEMENT_CHANNELS, STATIONS, ProbeBlock
 
@@ -130,11 +131,10 @@ class ProbeBuffer:
         self._reject_streak = 0
         self._recent.append(_block_key(t, d, k))
         self._counts["blocks_accepted"] += 1
-        self._nan_samples += np.isnan(d).sum(axis=1)
-        self._range_samples += (np.abs(d) > self.settings.probe_range_um).sum(axis=1)
-        pulses = np.flatnonzero(k > 0.5)
-        if pulses.size:
-            self._last_pulse_time = float(t[pulses[-1]])
+        last_pulse = _count_samples(d, k, self.settings.probe_range_um, self._nan_samples,
+                                    self._range_samples)
+        if last_pulse >= 0:
+            self._last_pulse_time = float(t[last_pulse])
         if self._reference_time is None:
             self._reference_time = float(t[0])
         keep_from = self._find_gaps(t, dt)
@@ -153,7 +153,7 @@ class ProbeBuffer:
         n = t.shape[0] if t.ndim == 1 else 0
         if n == 0 or d.shape != (N_DISPLACEMENT, n) or k.shape != (n,):
             return None
-        if not np.all(np.isfinite(t)) or (n > 1 and np.any(np.diff(t) <= 0.0)):
+        if not _increasing(t):
             return None
         return t, d, k
 
@@ -210,14 +210,12 @@ class ProbeBuffer:
             self._counts["gaps"] += 1
             self._counts["gap_time_s"] += float(t[0] - self._last_time - dt)
             self._start = self._end
-        if t.shape[0] > 1:
-            steps = np.diff(t)
-            jumps = np.flatnonzero(steps > limit)
-            if jumps.size:
-                self._counts["gaps"] += int(jumps.size)
-                self._counts["gap_time_s"] += float(np.sum(steps[jumps] - dt))
-                self._start = self._end
-                keep_from = int(jumps[-1]) + 1
+        jumps, missing_s, last = _jumps(t, limit, dt)
+        if jumps:
+            self._counts["gaps"] += jumps
+            self._counts["gap_time_s"] += missing_s
+            self._start = self._end
+            keep_from = last + 1
         return keep_from
 
     def _append(self, t: np.ndarray, d: np.ndarray, k: np.ndarray) -> None:
@@ -284,17 +282,14 @@ class ProbeBuffer:
         row = 2 * STATIONS.index(station)
         win = self.window()
         dt = self.sample_period_s or 1.0
-        hold = win.displacement_um[row:row + 2, -max(1, int(round(s.fault_hold_s / dt))):]
-        nan_mask = np.isnan(hold)
-        nan_fraction = nan_mask.mean(axis=1) if hold.shape[1] else np.zeros(2)
-        out_of_range = (np.abs(hold) > s.probe_range_um).any(axis=1) if hold.shape[1] else np.zeros(2, bool)
+        n_hold = max(1, int(round(s.fault_hold_s / dt)))
         n_flat = int(round(s.flatline_window_s / dt))
-        flat = np.zeros(2, dtype=bool)
-        if win.n_samples >= n_flat >= 2:
-            recent = win.displacement_um[row:row + 2, -n_flat:]
-            with np.errstate(invalid="ignore"):
-                std = np.nanstd(recent, axis=1) if np.isnan(recent).any() else recent.std(axis=1)
-            flat = std < s.flatline_std_um
+        nan_fraction, out_of_range, flat = np.zeros(2), np.zeros(2, dtype=bool), np.zeros(2, dtype=bool)
+        for i, x in enumerate(win.displacement_um[row:row + 2]):
+            if x.shape[0]:
+                nan_fraction[i], out_of_range[i] = _hold_checks(x[-n_hold:], s.probe_range_um)
+            if win.n_samples >= n_flat >= 2:
+                flat[i] = _nan_std(x[-n_flat:]) < s.flatline_std_um
         reasons: list[str] = []
         for i, axis in enumerate("xy"):
             channel = f"{station}_{axis}"
@@ -323,10 +318,94 @@ class ProbeBuffer:
             keyphasor_missing=missing, keyphasor_age_s=age, stream=self.counters)
 
 
+@njit(cache=True)
+def _increasing(t: np.ndarray) -> bool:
+    """All times finite and strictly increasing."""
+    if not np.isfinite(t[0]):
+        return False
+    for i in range(1, t.shape[0]):
+        if not (np.isfinite(t[i]) and t[i] > t[i - 1]):
+            return False
+    return True
+
+
+@njit(cache=True)
+def _count_samples(d: np.ndarray, k: np.ndarray, range_um: float, nan_counts: np.ndarray,
+                   range_counts: np.ndarray) -> int:
+    """Add each channel's NaN and out-of-range (|value| > range_um) samples to the counts;
+    return the index of the block's last keyphasor sample, −1 if none."""
+    for c in range(d.shape[0]):
+        nans = out = 0
+        for i in range(d.shape[1]):
+            nans += np.isnan(d[c, i])
+            out += abs(d[c, i]) > range_um
+        nan_counts[c] += nans
+        range_counts[c] += out
+    for i in range(k.shape[0] - 1, -1, -1):
+        if k[i] > 0.5:
+            return i
+    return -1
+
+
+@njit(cache=True)
+def _hold_checks(x: np.ndarray, range_um: float) -> tuple[float, bool]:
+    """Fraction of NaN samples, and whether any sample is out of range (|x| > range_um)."""
+    nans, out = 0, False
+    for value in x:
+        nans += np.isnan(value)
+        out = out or abs(value) > range_um
+    return nans / x.shape[0], out
+
+
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def _nan_std(x: np.ndarray) -> float:
+    """Standard deviation of the non-NaN samples (NaN if all are NaN), two passes."""
+    count, total = 0, 0.0
+    for value in x:
+        if not np.isnan(value):
+            count, total = count + 1, total + value
+    if count == 0:
+        return np.nan
+    mean, acc = total / count, 0.0
+    for value in x:
+        if not np.isnan(value):
+            acc += (value - mean) ** 2
+    return np.sqrt(acc / count)
+
+
+@njit(cache=True)
+def _jumps(t: np.ndarray, limit: float, dt: float) -> tuple[int, float, int]:
+    """Steps of t longer than `limit`: their number, the time they miss (step − dt,
+    summed) and the index before the last one."""
+    count, missing, last = 0, 0.0, -1
+    for i in range(t.shape[0] - 1):
+        step = t[i + 1] - t[i]
+        if step > limit:
+            count, missing, last = count + 1, missing + (step - dt), i
+    return count, missing, last
+
+
 def _block_key(t: np.ndarray, d: np.ndarray, k: np.ndarray) -> tuple[float, float, int, int]:
     """Identity of a block: its time span and a hash of its samples (a restarted sim can
     reuse the same time stamps with new samples, which is not a duplicate)."""
-    return float(t[0]), float(t[-1]), t.shape[0], hash((d.tobytes(), k.tobytes()))
+    return float(t[0]), float(t[-1]), t.shape[0], _fingerprint(_bits(d), _bits(k))
+
+
+def _bits(values: np.ndarray) -> np.ndarray:
+    """The raw 64-bit patterns of float64 samples (no copy for a contiguous array)."""
+    return np.ascontiguousarray(values).reshape(-1).view(np.uint64)
+
+
+@njit(cache=True)
+def _fingerprint(a: np.ndarray, b: np.ndarray) -> int:
+    """FNV-1a over the 64-bit words of a then b: a hash of the samples without the bytes
+    copies and the SipHash of `hash(d.tobytes())`, which cost more than the rest of push."""
+    h = np.uint64(14695981039346656037)
+    prime = np.uint64(1099511628211)
+    for words in (a, b):
+        for word in words:
+            h = (h ^ word) * prime
+    return h
 
 
 def fill_nan(values: np.ndarray) -> np.ndarray:
@@ -334,9 +413,9 @@ def fill_nan(values: np.ndarray) -> np.ndarray:
 
     All-NaN input gives zeros (the plane is reported not OK by `health` anyway).
     """
-    bad = np.isnan(values)
-    if not bad.any():
+    if not np.isnan(np.sum(values)):      # a NaN anywhere makes the (fast) sum NaN
         return values
+    bad = np.isnan(values)
     good = np.flatnonzero(~bad)
     out = values.copy()
     if good.size == 0:
