@@ -28,8 +28,8 @@ from dataclasses import dataclass, field
 from typing import Mapping
 
 import numpy as np
-from numba import njit
 
+from rotor_diagnostics.core.orbit import flattening, keyphasor_dots
 from rotor_diagnostics.core.order_tracking import OrderTracked
 from rotor_diagnostics.core.spectrum import ORDER, FullSpectrum, full_spectra, time_spectra
 
@@ -285,74 +285,6 @@ def harmonic_from_spectrum(spec: FullSpectrum, order: int) -> Harmonic:
                     x_um=2.0 * abs(x), x_lag_deg=_lag_deg(x), y_um=2.0 * abs(y), y_lag_deg=_lag_deg(y))
 
 
-def flattening(x_um: np.ndarray, y_um: np.ndarray, directions: int = 8) -> tuple[float, float]:
-    """(flattening, direction in degrees) of an orbit; see `OrbitShape.flattening`.
-
-    Directions in which the orbit has (almost) no extent, e.g. across a line orbit, are skipped.
-    """
-    angles = np.pi * np.arange(directions) / directions
-    ptp, rms = _projections(x_um, y_um, np.cos(angles), np.sin(angles))
-    usable = rms > 1e-6 * rms.max() if rms.max() > 0.0 else np.zeros_like(rms, dtype=bool)
-    if not usable.any():
-        return 0.0, 0.0
-    crest = np.full(directions, np.inf)
-    crest[usable] = ptp[usable] / (2.0 * np.sqrt(2.0) * rms[usable])
-    i = int(np.argmin(crest))
-    return float(1.0 - crest[i]), float(np.degrees(angles[i]))
-
-
-@njit(cache=True, fastmath={"reassoc", "contract"})
-def _projections(x: np.ndarray, y: np.ndarray, cos: np.ndarray, sin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Peak-to-peak and rms about the mean of the orbit (mean removed) projected on each
-    direction (cos, sin), without forming the projections."""
-    ptp, rms = np.empty(cos.shape[0]), np.empty(cos.shape[0])
-    x, y = x - x.mean(), y - y.mean()
-    for k in range(cos.shape[0]):
-        c, s = cos[k], sin[k]
-        total, lo, hi = 0.0, np.inf, -np.inf
-        for i in range(x.shape[0]):
-            p = c * x[i] + s * y[i]
-            total += p
-            lo, hi = min(lo, p), max(hi, p)
-        mean, acc = total / x.shape[0], 0.0
-        for i in range(x.shape[0]):
-            acc += (c * x[i] + s * y[i] - mean) ** 2
-        ptp[k], rms[k] = hi - lo, np.sqrt(acc / x.shape[0])
-    return ptp, rms
-
-
-def keyphasor_dots(x_dots_um: np.ndarray, y_dots_um: np.ndarray, scale_um: float,
-                   tolerance: float, max_positions: int) -> int:
-    """Smallest period p ≤ `max_positions` such that the dots of revolutions k, k+p, k+2p …
-    all lie within `tolerance`·`scale_um` of their mean, else 0.
-
-    p distinct positions repeating every p revolutions is the signature of an exact 1/p
-    subharmonic. Comparing every dot with its group's mean (not only with its neighbour)
-    rejects a line just off ½X, e.g. a whirl at 0.497X, whose dots drift slowly but surely.
-    """
-    if scale_um <= 0.0:
-        return 0
-    for p in range(1, min(max_positions, x_dots_um.shape[0] // 3) + 1):   # 3 rounds at least
-        if _dot_spread(x_dots_um, y_dots_um, p) <= tolerance * scale_um:
-            return p
-    return 0
-
-
-@njit(cache=True)
-def _dot_spread(x: np.ndarray, y: np.ndarray, p: int) -> float:
-    """Largest distance of a dot from the mean of its group — the dots k, k+p, k+2p … of
-    each k < p — over the first whole multiple of p dots."""
-    rounds, worst = x.shape[0] // p, 0.0
-    for k in range(p):
-        mx = my = 0.0
-        for i in range(k, rounds * p, p):
-            mx, my = mx + x[i], my + y[i]
-        mx, my = mx / rounds, my / rounds
-        for i in range(k, rounds * p, p):
-            worst = max(worst, math.hypot(x[i] - mx, y[i] - my))
-    return worst
-
-
 def _line(spec: FullSpectrum, low: float, high: float, f1x_hz: float, to_hz: float) -> SpectralLine | None:
     if high <= low:
         return None
@@ -390,7 +322,7 @@ def plane_features(station: str, x_time_um: np.ndarray, y_time_um: np.ndarray,
         spectra: the plane's (order, Hz) spectra if already computed (`plane_spectra`
             computes those of all planes at once), else they are computed here.
     """
-    s_per_rev, revs = tracked.samples_per_rev, tracked.revolutions
+    s_per_rev = tracked.samples_per_rev
     f1x = tracked.mean_speed_rpm / 60.0
     spec_o, spec_t = spectra or plane_spectra(x_time_um[None], y_time_um[None], sample_period_s,
                                               tracked_x_um[None], tracked_y_um[None], tracked,

@@ -7,7 +7,6 @@ linear whirl threshold falls as the bearing's load falls. References are derived
 first principles, never taken from the code's output.
 """
 
-import copy
 import math
 from dataclasses import replace
 
