@@ -19,7 +19,9 @@ from rotor_rig_sim.tools.demo.story import (MARKS, Phase, RUB_MIN_FRACTION, SETT
 @dataclass(frozen=True)
 class Snapshot:
     """What one live line shows. pk-pk over the last `WINDOW_S` of probe data; the
-    sub-synchronous line and 1X from the monitor's evidence (or the demo's own spectrum)."""
+    sub-synchronous line and 1X from the monitor's evidence (or the demo's own spectrum).
+    `assessed_s` is the stream time the monitor's evidence is of (it lags the newest block
+    when the machine is busy), None without an assessment."""
 
     time_s: float
     speed_rpm: float
@@ -34,6 +36,12 @@ class Snapshot:
     condition: str = ""
     rub_indicators: str = ""
     zones: str = ""
+    assessed_s: float | None = None
+
+    @property
+    def judged_s(self) -> float:
+        """The stream time the monitor's figures are of."""
+        return self.assessed_s if self.assessed_s is not None else self.time_s
 
 
 @dataclass
@@ -52,7 +60,9 @@ class PhaseStats:
         return self.start_s + SETTLED_FRACTION * self.phase.duration_s
 
     def settled_snapshots(self) -> list[Snapshot]:
-        settled = [s for s in self.snapshots if s.time_s >= self.settled_from_s]
+        # By the time the monitor's evidence is of, not the newest block's: on a busy
+        # machine a snapshot early in a phase still shows the previous phase's judgement.
+        settled = [s for s in self.snapshots if s.judged_s >= self.settled_from_s]
         return settled or self.snapshots[-1:]
 
     def settled_rub_fraction(self) -> float:

@@ -177,7 +177,7 @@ class Watcher:
                         self._contact["rub"] or self.latest_state.get("rub_contact_c") == "true"
                         or self.latest_state.get("rub_contact_b") == "true",
                         self.latest_state.get("bearing_contact") == "true",
-                        self.condition or "-", indicators, zones)
+                        self.condition or "-", indicators, zones, self.assessment_time_s)
 
 
 def format_live(s: Snapshot) -> str:
