@@ -3,7 +3,8 @@
 Format: rosbag2 metadata version 9 (what Jazzy's `ros2 bag record` writes), MCAP by default
 or SQLite3, CDR payloads exactly as rmw serialises them (4-byte encapsulation header first).
 Each message is stamped with a sim-time timestamp in ns, so `ros2 bag play` paces it by sim
-time. Topic names and QoS: `rotor_diagnostics.bags.topics`.
+time. Topic names and QoS: `rotor_diagnostics.bags.topics`. With a maximum size or duration
+the bag is split into several MCAP files, as `ros2 bag record` splits (`bags.split`).
 """
 
 from __future__ import annotations
@@ -18,12 +19,25 @@ from rosbags.interfaces import Connection, Qos
 from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
 
 from rotor_diagnostics.bags.errors import BagError, BagExists
+from rotor_diagnostics.bags.split import SplitWriter
 from rotor_diagnostics.bags.topics import PROBES_TOPIC, RELIABLE_QOS, TYPESTORE, probe_message, qualify, sim_ns, \
     topic_spec
 from rotor_diagnostics.core.stream import ProbeBlock
 
 METADATA_VERSION = 9
 STORAGES = {"mcap": StoragePlugin.MCAP, "sqlite3": StoragePlugin.SQLITE3}
+
+
+def _storage_writer(path: Path, storage: str, max_bytes: int,
+                    max_duration_s: float) -> Writer | SplitWriter:
+    """rosbags' Writer for one file, or a SplitWriter when a limit is set."""
+    if max_bytes < 0 or max_duration_s < 0:
+        raise BagError(f"{path}: the maximum bag size and duration cannot be negative.")
+    if not (max_bytes or max_duration_s):
+        return Writer(path, version=METADATA_VERSION, storage_plugin=STORAGES[storage])
+    if storage != "mcap":
+        raise BagError(f"{path}: splitting a bag by size or duration needs the mcap storage.")
+    return SplitWriter(path, METADATA_VERSION, max_bytes, round(max_duration_s * 1e9))
 
 
 class BagWriter:
@@ -33,17 +47,21 @@ class BagWriter:
     exceptions and KeyboardInterrupt included, so what was written stays readable.
     """
 
-    def __init__(self, path: Path | str, storage: str = "mcap", *, namespace: str = "/") -> None:
+    def __init__(self, path: Path | str, storage: str = "mcap", *, namespace: str = "/",
+                 max_bag_size: int = 0, max_bag_duration_s: float = 0.0) -> None:
         """Prepare a bag at `path` (a directory, created on open).
 
         Args:
             path: bag directory; must not exist.
             storage: "mcap" (default) or "sqlite3".
             namespace: namespace that relative topic names are qualified against.
+            max_bag_size: bytes of messages per file before a new one starts (0: no limit).
+            max_bag_duration_s: seconds of timestamps per file (0: no limit). Either limit
+                splits the bag into `<name>_<i>.mcap` files (MCAP only).
 
         Raises:
             BagExists: `path` exists.
-            BagError: unknown storage.
+            BagError: unknown storage, a negative limit, or a limit with SQLite3.
         """
         self.path = Path(path)
         if self.path.exists():
@@ -52,7 +70,7 @@ class BagWriter:
             raise BagError(f"unknown storage {storage!r}; use one of {', '.join(STORAGES)}.")
         self.storage = storage
         self.namespace = namespace
-        self._writer = Writer(self.path, version=METADATA_VERSION, storage_plugin=STORAGES[storage])
+        self._writer = _storage_writer(self.path, storage, max_bag_size, max_bag_duration_s)
         self._connections: dict[str, Connection] = {}
         self._open = False
         self.messages_written = 0
