@@ -1,6 +1,7 @@
 """CLI `record`: record the package's topics to a rosbag2 bag where `ros2 bag` is not installed.
 
-    record [--output DIR] [--storage mcap|sqlite3] [TOPIC ...] [--ros-args ...]
+    record [--output DIR] [--storage mcap|sqlite3] [--max-bag-size BYTES]
+           [--max-bag-duration S] [TOPIC ...] [--ros-args ...]
 
 Default topics: `rotor/probes`, `rotor/rig_state`, `/diagnostics`, `rotor/condition`,
 `/clock`; relative names resolve against the node's namespace (`-r __ns:=/rig2`) and are
@@ -12,6 +13,12 @@ value once one was received; until then the last sample time of the latest probe
 neither shows up within 2 s of the first message, wall time for the whole bag. Messages received before
 the source is known are held and stamped with its first value. The source is written to
 metadata.yaml's custom_data as `rotor_monitoring.stamps` (clock / probes / wall).
+
+Splitting (`--max-bag-size`, `--max-bag-duration`, as `ros2 bag record`; MCAP only): a new
+file `<bag>_<i>.mcap` starts when the current one would exceed that many bytes of messages or
+seconds of timestamps; the bag stays one directory whose metadata.yaml lists the files. By
+default the bag is one file, and the MCAP writer's chunk index (about 0.25 kB per MiB
+recorded, freed when a file closes) grows with it: split recordings that run for hours.
 
 Ctrl-C (SIGINT) and SIGTERM stop recording and close the bag (index and metadata.yaml).
 """
@@ -219,6 +226,10 @@ def parse_args(argv: Sequence[str]) -> argparse.Namespace:
     parser.add_argument("topics", nargs="*", help=f"topics (default: {' '.join(RECORD_TOPICS)})")
     parser.add_argument("-o", "--output", help="bag directory (default rotor_YYYYmmdd_HHMMSS)")
     parser.add_argument("-s", "--storage", choices=sorted(STORAGES), default="mcap")
+    parser.add_argument("-b", "--max-bag-size", type=int, default=0, metavar="BYTES",
+                        help="split the bag into files of at most this many bytes (0: one file)")
+    parser.add_argument("-d", "--max-bag-duration", type=float, default=0.0, metavar="S",
+                        help="split the bag into files of at most this many seconds (0: one file)")
     return parser.parse_args(argv)
 
 
@@ -228,7 +239,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parse_args(remove_ros_args(argv)[1:])
     output = args.output or datetime.now().strftime("rotor_%Y%m%d_%H%M%S")
     try:
-        writer = BagWriter(output, args.storage)
+        writer = BagWriter(output, args.storage, max_bag_size=args.max_bag_size,
+                           max_bag_duration_s=args.max_bag_duration)
     except BagError as exc:
         print(f"record: {exc}", file=sys.stderr)
         return 2

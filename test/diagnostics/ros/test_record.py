@@ -104,6 +104,33 @@ def test_record_captures_published_messages(
 
 
 @pytest.mark.ros
+def test_record_splits_the_bag_by_duration(
+        tmp_path: Path, ros_client: RosTestClient,
+        spawn_process: Callable[..., subprocess.Popen]) -> None:
+    """`--max-bag-duration` (sim seconds, as `ros2 bag record`): several files, one bag."""
+    bag = tmp_path / "split"
+    proc = spawn_process([*RECORD, "-o", str(bag), "--max-bag-duration", "0.25",
+                          "rotor/probes"])
+    probes = ros_client.publisher(Float64MultiArray, "rotor/probes", qos_profile_sensor_data)
+    ros_client.spin_until(lambda: probes.get_subscription_count() > 0, SUBSCRIBE_TIMEOUT_S,
+                          what="the recorder to subscribe")
+    time.sleep(1.5)
+    blocks = [make_block(i) for i in range(40)]  # 0.8 s of stream
+    for block in blocks:
+        probes.publish(ros_block(block))
+        time.sleep(0.01)
+    time.sleep(1.0)
+    assert interrupt(proc) == 0
+    info = yaml.safe_load((bag / "metadata.yaml").read_text())["rosbag2_bagfile_information"]
+    assert info["relative_file_paths"] == [f"split_{i}.mcap" for i in range(4)]
+    assert {p.name for p in bag.iterdir()} == {*info["relative_file_paths"], "metadata.yaml"}
+    got = list(read_probe_blocks(bag))
+    assert len(got) == 40
+    for block, sent in zip(got, blocks):
+        np.testing.assert_array_equal(block.displacement_um, sent.displacement_um)
+
+
+@pytest.mark.ros
 def test_record_stamps_with_clock_sqlite_and_sigterm(
         tmp_path: Path, ros_client: RosTestClient,
         spawn_process: Callable[..., subprocess.Popen]) -> None:
