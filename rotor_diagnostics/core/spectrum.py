@@ -129,20 +129,27 @@ class FullSpectrum:
         return FullSpectrum(self.frequency[keep], self.coefficients[keep], self.resolution, self.unit)
 
 
+#: Lengths the window and frequency caches keep. At a steady speed the pipeline asks for two
+#: (time and order spectrum); each change of speed brings a few new ones (the window is a
+#: number of revolutions), so a large cache would fill with arrays of past speeds (64 of
+#: them, 3 MB, over an hour of live changes) where these few are all that is reused.
+SPECTRUM_CACHE_LENGTHS = 8
+
+
 def hann(n: int) -> np.ndarray:
     """Periodic Hann window (exact on-bin amplitude after dividing by its sum); read-only,
     cached per length (the pipeline asks for the same few lengths every assessment)."""
     return _hann(int(n))[0]
 
 
-@lru_cache(maxsize=64)
+@lru_cache(maxsize=SPECTRUM_CACHE_LENGTHS)
 def _hann(n: int) -> tuple[np.ndarray, float]:
     window = 0.5 - 0.5 * np.cos(2.0 * np.pi * np.arange(n) / n)
     window.flags.writeable = False
     return window, float(window.sum())
 
 
-@lru_cache(maxsize=64)
+@lru_cache(maxsize=SPECTRUM_CACHE_LENGTHS)
 def _shifted_frequencies(n: int, step: float) -> np.ndarray:
     frequency = np.fft.fftshift(np.fft.fftfreq(n, d=step))
     frequency.flags.writeable = False
