@@ -21,6 +21,8 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from rotor_diagnostics.ros.heap import pin_mmap_threshold
+
 EXIT_STARTUP_ERROR = 2
 #: Seconds the spin waits for work before it looks at the stop flag again.
 SPIN_PERIOD_S = 0.1
@@ -59,8 +61,9 @@ def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = 
     """Spin the node `make_node()` builds until SIGINT or SIGTERM.
 
     Returns 0, or EXIT_STARTUP_ERROR after printing `name: reason` on stderr when the node
-    raises StartupError while it is built.
+    raises StartupError while it is built. glibc's mmap threshold is fixed first (`heap`).
     """
+    pin_mmap_threshold()
     stop = StopRequest()
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = None

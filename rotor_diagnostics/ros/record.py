@@ -49,6 +49,7 @@ from rclpy.utilities import remove_ros_args
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 
 from rotor_diagnostics.core.progress import ProgressLine
+from rotor_diagnostics.ros.heap import pin_mmap_threshold
 from rotor_diagnostics.ros.node_main import StopRequest
 from rotor_diagnostics.bags.errors import BagError
 from rotor_diagnostics.bags import (
@@ -244,6 +245,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except BagError as exc:
         print(f"record: {exc}", file=sys.stderr)
         return 2
+    pin_mmap_threshold()  # its 1 MiB chunk buffers are freed as often as they are made
     stop = StopRequest()
     rclpy.init(args=argv, signal_handler_options=SignalHandlerOptions.NO)
     progress = ProgressLine("messages")
