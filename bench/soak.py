@@ -5,7 +5,9 @@ Run: .venv/bin/python bench/soak.py [--minutes 10] [--json FILE]
 Starts `rig_sim` (real time), `diagnostics` and `record` on a private DDS domain, changes a
 rig parameter every `--change-every-s` (speed and disk-2 unbalance, through the standard
 SetParameters service), kills the rig with SIGKILL once in the middle and starts it again,
-then stops everything with SIGINT and reads the bag back. It prints, per process: the
+then stops everything with SIGINT and reads the bag back. `record` splits the bag every
+`--bag-split-s` seconds (`--max-bag-duration`, as a recording meant to run for hours should:
+the MCAP writer holds each file's chunk index until that file closes). It prints, per process: the
 resident-memory slope after warm-up (least squares over the samples after the first
 quarter; target < 1 MB per hour), CPU seconds and the mean CPU share; for the monitor: the
 seconds from the rig's death to a STALE `condition` status and from its restart to the
@@ -71,6 +73,7 @@ class SoakReport:
     changes_sent: int = 0
     stale_after_kill_s: float = float("nan")
     recovered_after_restart_s: float = float("nan")
+    bag_files: int = 0
     bag_messages: int = 0
     bag_probe_blocks: int = 0
     bag_damage: str = ""
@@ -110,9 +113,11 @@ def _slope_per_h(samples: list[tuple[float, float]]) -> float:
 
 
 class Soak:
-    def __init__(self, minutes: float, change_every_s: float, work: Path) -> None:
+    def __init__(self, minutes: float, change_every_s: float, work: Path,
+                 bag_split_s: float) -> None:
         self.duration_s = 60.0 * minutes
         self.change_every_s = change_every_s
+        self.bag_split_s = bag_split_s
         self.work = work
         self.env = {**os.environ, "PYTHONUNBUFFERED": "1"}
         self.procs: dict[str, subprocess.Popen] = {}
@@ -183,7 +188,8 @@ class Soak:
         self.start("rig_sim", rig)
         self.start("diagnostics", ["diagnostics", "--ros-args", "--params-file",
                                    str(REPO / "config" / "diagnostics.yaml")])
-        self.start("record", ["record", "-o", str(self.work / "bag")])
+        self.start("record", ["record", "-o", str(self.work / "bag"),
+                              "--max-bag-duration", f"{self.bag_split_s:g}"])
         began = time.monotonic()
         next_sample = next_change = began + 10.0   # start-up (numba compile) first
         killed = False
@@ -252,6 +258,7 @@ class Soak:
         return self.report
 
     def _read_bag(self) -> None:
+        self.report.bag_files = len(list((self.work / "bag").glob("*.mcap")))
         try:
             with BagReader(self.work / "bag") as reader:
                 probes = reader.resolve(PROBES_TOPIC)
@@ -273,8 +280,9 @@ def print_report(report: SoakReport) -> None:
               f"{p.cpu_s:7.1f} {100 * p.cpu_share:8.0f}% {p.exit_code!s:>5s}")
     print(f"\n  monitor STALE {report.stale_after_kill_s:.2f} s after the rig was killed; "
           f"recovered {report.recovered_after_restart_s:.2f} s after its restart")
-    print(f"  bag: {report.bag_messages} messages, {report.bag_probe_blocks} probe blocks, "
-          f"{'read to its end' if not report.bag_damage else 'DAMAGED: ' + report.bag_damage}")
+    read = "read to its end" if not report.bag_damage else "DAMAGED: " + report.bag_damage
+    print(f"  bag: {report.bag_files} files, {report.bag_messages} messages, "
+          f"{report.bag_probe_blocks} probe blocks, {read}")
     print(f"\n  memory target < {MEMORY_TARGET_MB_PER_H:g} MB/h per process: "
           f"{'met' if report.passed() else 'NOT met (or a check failed)'}")
 
@@ -283,12 +291,14 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--minutes", type=float, default=10.0)
     parser.add_argument("--change-every-s", type=float, default=60.0)
+    parser.add_argument("--bag-split-s", type=float, default=600.0,
+                        help="record's --max-bag-duration (0: one file)")
     parser.add_argument("--json", type=Path, help="also write the figures as JSON")
     parser.add_argument("--work", type=Path, help="logs and bag (default a temporary folder)")
     args = parser.parse_args(argv)
     work = args.work or Path(tempfile.mkdtemp(prefix="rotor_soak_"))
     work.mkdir(parents=True, exist_ok=True)
-    soak = Soak(args.minutes, args.change_every_s, work)
+    soak = Soak(args.minutes, args.change_every_s, work, args.bag_split_s)
     try:
         report = soak.run()
     finally:
