@@ -1,5 +1,5 @@
 """A short soak (bench/soak.py): the nodes and `record` survive live changes and a rig killed
-and restarted; the monitor goes STALE and recovers; the bag reads to its end."""
+and restarted; the monitor goes STALE and recovers; the bag, split into files, reads to its end."""
 
 from __future__ import annotations
 
@@ -17,8 +17,8 @@ pytestmark = [pytest.mark.ros, pytest.mark.slow]
 def test_a_short_soak_measures_everything_and_every_process_exits_0(tmp_path) -> None:
     report_path = tmp_path / "soak.json"
     proc = run([sys.executable, str(REPO_ROOT / "bench" / "soak.py"), "--minutes", "1.2",
-                "--change-every-s", "10", "--json", str(report_path), "--work",
-                str(tmp_path / "work")], timeout_s=400, unset=("ROS_DOMAIN_ID",))
+                "--change-every-s", "10", "--bag-split-s", "30", "--json", str(report_path),
+                "--work", str(tmp_path / "work")], timeout_s=400, unset=("ROS_DOMAIN_ID",))
     assert report_path.is_file(), proc.stdout + proc.stderr
     report = json.loads(report_path.read_text())
     names = set(report["processes"])
@@ -33,4 +33,5 @@ def test_a_short_soak_measures_everything_and_every_process_exits_0(tmp_path) ->
     assert 0.5 < report["stale_after_kill_s"] < 10.0
     assert 0.0 < report["recovered_after_restart_s"] < 90.0
     assert report["bag_damage"] == "" and report["bag_probe_blocks"] > 1000
+    assert report["bag_files"] >= 2
     assert "monitor STALE" in proc.stdout and "read to its end" in proc.stdout

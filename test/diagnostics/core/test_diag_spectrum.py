@@ -113,3 +113,17 @@ def test_order_spectrum_has_exact_bins_during_a_fast_ramp():
     hz = time_spectrum(x[i0:i1], y[i0:i1], 1.0 / FS)
     f1 = tracked.mean_speed_rpm / 60.0
     assert hz.line(0.8 * f1, 1.2 * f1).peak_bin_um < 0.7 * 30.0
+
+
+def test_spectrum_caches_keep_a_few_lengths():
+    """A change of speed brings new record lengths: the caches stay bounded, hits stay hits."""
+    from rotor_diagnostics.core import spectrum
+    spectrum._hann.cache_clear()
+    spectrum._shifted_frequencies.cache_clear()
+    for n in range(3000, 3040):  # the lengths a speed change walks through
+        time_spectrum(T[:n], T[:n], 1.0 / FS)
+    assert spectrum._hann.cache_info().currsize == spectrum.SPECTRUM_CACHE_LENGTHS
+    assert spectrum._shifted_frequencies.cache_info().currsize == spectrum.SPECTRUM_CACHE_LENGTHS
+    hits = spectrum._hann.cache_info().hits
+    time_spectrum(T[:3039], T[:3039], 1.0 / FS)
+    assert spectrum._hann.cache_info().hits == hits + 1

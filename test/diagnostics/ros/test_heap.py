@@ -1,0 +1,51 @@
+"""`heap.pin_mmap_threshold`: large blocks keep their own mappings after a larger one was
+freed (glibc would otherwise raise its threshold and serve them from the heap)."""
+
+from __future__ import annotations
+
+import platform
+import sys
+
+import pytest
+
+from support.processes import run
+
+pytestmark = pytest.mark.skipif(platform.libc_ver()[0] != "glibc", reason="glibc's mallopt")
+
+#: Frees a 4 MiB block (glibc then raises its mmap threshold to 4 MiB unless it is pinned),
+#: then prints whether a 512 KiB block held next got a mapping of its own (1) or not (0).
+PROBE = """
+import ctypes, sys
+from rotor_diagnostics.ros.heap import pin_mmap_threshold
+FIELDS = "arena ordblks smblks hblks hblkhd usmblks fsmblks uordblks fordblks keepcost"
+class Info(ctypes.Structure):
+    _fields_ = [(n, ctypes.c_size_t) for n in FIELDS.split()]
+libc = ctypes.CDLL(None)
+libc.mallinfo2.restype = Info
+pinned = pin_mmap_threshold() if sys.argv[1] == "pin" else False
+large = bytearray(4 << 20)
+del large
+before = libc.mallinfo2().hblks
+block = bytearray(512 << 10)
+print(pinned, libc.mallinfo2().hblks - before)
+"""
+
+
+def probe(*args: str, env: dict[str, str] | None = None) -> tuple[str, int]:
+    out = run([sys.executable, "-c", PROBE, *args], timeout_s=60, env=env)
+    assert out.returncode == 0, out.stderr
+    pinned, mapped = out.stdout.split()
+    return pinned, int(mapped)
+
+
+def test_pinned_threshold_keeps_large_blocks_mapped() -> None:
+    assert probe("pin") == ("True", 1)
+
+
+def test_without_the_pin_glibc_moves_them_into_the_heap() -> None:
+    assert probe("no") == ("False", 0)
+
+
+def test_the_environment_wins() -> None:
+    pinned, _ = probe("pin", env={"MALLOC_MMAP_THRESHOLD_": "131072"})
+    assert pinned == "False"
