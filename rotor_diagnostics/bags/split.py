@@ -9,10 +9,10 @@ Why split: an MCAP writer keeps the index of every chunk it wrote (about 0.25 kB
 messages) until the file is closed, so the memory of a recording that never splits grows with
 it. Each file here is written by its own rosbags `Writer`; its index is freed when it closes.
 
-While a file is written it lies at its final place (a directory `<name>_<i>/`, which rosbags
-writes that file's own metadata.yaml into at its close, sits beside it); after a crash the
-directory holds complete files and one cut short, and no metadata.yaml: `BagReader` reads
-them in order and salvages the last.
+A file is written at its final place, with an empty directory `<name>_<i>/` beside it (rosbags
+writes that file's own metadata.yaml there when it closes; it is read and removed). After a
+crash the bag holds complete files and one cut short, and no metadata.yaml: `BagReader`
+reads them in order and salvages the last.
 """
 
 from __future__ import annotations
@@ -91,8 +91,7 @@ class SplitWriter:
         assert part is not None
         if part.start_ns is not None and self._full(part, timestamp, len(data)):
             self._close_part()
-            self._start_part()
-            part = self._part
+            part = self._start_part()
         part.start_ns = timestamp if part.start_ns is None else min(part.start_ns, timestamp)
         part.bytes += len(data)
         part.writer.write(part.connections[connection.topic], timestamp, data)
@@ -142,7 +141,7 @@ class SplitWriter:
         self._part.connections[topic.name] = connection
         return connection
 
-    def _start_part(self) -> None:
+    def _start_part(self) -> _Part:
         """Open file `<name>_<i>.mcap` (rosbags names it after its directory, moved up)."""
         stage = self.path / f"{self.path.name}_{len(self._files)}"
         writer = Writer(stage, version=self.version, storage_plugin=StoragePlugin.MCAP)
@@ -153,6 +152,7 @@ class SplitWriter:
         self._part = _Part(writer)
         for topic in self._topics:
             self._connect(topic)
+        return self._part
 
     def _close_part(self) -> dict[str, Any]:
         """Close the file being written; its metadata (rosbags' own, read back)."""
