@@ -3,7 +3,8 @@
 The bag stays one directory: `<name>_0.mcap`, `<name>_1.mcap`, … and one metadata.yaml that
 lists them all (`relative_file_paths`, `files`), which `ros2 bag play` and rosbags' Reader
 read as one bag. A new file starts before the message that would take the current one past
-`max_bytes` of message data or `max_duration_ns` of timestamps (0: no limit of that kind).
+`max_bytes` of message data or a span of `max_duration_ns` of timestamps (0: no limit of
+that kind).
 
 Why split: an MCAP writer keeps the index of every chunk it wrote (about 0.25 kB per MiB of
 messages) until the file is closed, so the memory of a recording that never splits grows with
@@ -44,6 +45,7 @@ class _Part:
     writer: Writer
     connections: dict[str, Connection] = field(default_factory=dict)
     start_ns: int | None = None
+    end_ns: int | None = None
     bytes: int = 0
 
 
@@ -93,6 +95,7 @@ class SplitWriter:
             self._close_part()
             part = self._start_part()
         part.start_ns = timestamp if part.start_ns is None else min(part.start_ns, timestamp)
+        part.end_ns = timestamp if part.end_ns is None else max(part.end_ns, timestamp)
         part.bytes += len(data)
         part.writer.write(part.connections[connection.topic], timestamp, data)
 
@@ -129,9 +132,12 @@ class SplitWriter:
             part.writer.abort()
 
     def _full(self, part: _Part, timestamp: int, size: int) -> bool:
-        assert part.start_ns is not None
-        return (0 < self.max_bytes < part.bytes + size
-                or 0 < self.max_duration_ns <= timestamp - part.start_ns)
+        """Whether the message would take the file past a limit. The duration is the span
+        of the file's stamps, so a clock that starts again (a restarted simulator's sim
+        time) starts a new file instead of stretching this one."""
+        assert part.start_ns is not None and part.end_ns is not None
+        span = max(part.end_ns, timestamp) - min(part.start_ns, timestamp)
+        return 0 < self.max_bytes < part.bytes + size or 0 < self.max_duration_ns <= span
 
     def _connect(self, topic: _Topic) -> Connection:
         assert self._part is not None

@@ -55,6 +55,18 @@ def test_split_by_duration_is_one_bag_of_several_files(tmp_path: Path) -> None:
     assert info["custom_data"] == {"rotor_monitoring.stamps": "probes"}
 
 
+def test_a_clock_that_starts_again_starts_a_new_file(tmp_path: Path) -> None:
+    """A restarted simulator's sim time begins at 0 again: no file may span more than the
+    limit, so the first message after the reset opens a file of its own."""
+    with BagWriter(tmp_path / "bag", max_bag_duration_s=1.5) as writer:
+        writer.add_topic("rotor/probes")
+        for i in [*range(100), *range(50)]:        # 2 s of stream, then 1 s from t = 0
+            writer.write_probe_block(make_block(i))
+    files = metadata(tmp_path / "bag")["files"]
+    assert [f["message_count"] for f in files] == [75, 25, 50]
+    assert all(f["duration"]["nanoseconds"] < 1_500_000_000 for f in files)
+
+
 def test_split_bag_reads_as_one_with_rosbags_and_bag_reader(tmp_path: Path) -> None:
     bag = write_split_bag(tmp_path / "bag", max_bag_duration_s=1.0)
     with Reader(bag) as reader:
