@@ -1,16 +1,12 @@
 """`heap.pin_mmap_threshold`: large blocks keep their own mappings after a larger one was
-freed (glibc would otherwise raise its threshold and serve them from the heap)."""
+freed (glibc would otherwise raise its threshold and serve them from the heap). ROS 2
+Jazzy's Linux platforms use glibc, so these run wherever the package does."""
 
 from __future__ import annotations
 
-import platform
 import sys
 
-import pytest
-
 from support.processes import run
-
-pytestmark = pytest.mark.skipif(platform.libc_ver()[0] != "glibc", reason="glibc's mallopt")
 
 #: Frees a 4 MiB block (glibc then raises its mmap threshold to 4 MiB unless it is pinned),
 #: then prints whether a 512 KiB block held next got a mapping of its own (1) or not (0).
