@@ -48,6 +48,7 @@ from rotor_diagnostics.bags import BagDamaged, BagReader, PROBES_TOPIC  # noqa: 
 BIN = Path(sys.executable).parent
 MEMORY_TARGET_MB_PER_H = 1.0
 SAMPLE_EVERY_S = 2.0
+MEMORY_TRACE_EVERY_S = 30.0
 STALE = int.from_bytes(DiagnosticStatus.STALE, "little")
 #: Live changes cycled through, one per period: (parameter, value).
 CHANGES = (("speed_rpm", 1500.0), ("disk2_eccentricity", 12e-6), ("speed_rpm", 1200.0),
@@ -63,6 +64,10 @@ class ProcessFigures:
     cpu_s: float = 0.0
     cpu_share: float = 0.0
     exit_code: int | None = None
+    #: (minutes since the first sample, resident MB) every `MEMORY_TRACE_EVERY_S`: a step
+    #: (a kernel compiled on a rare path) and a steady growth give the same slope, not the
+    #: same trace.
+    memory_trace: list[tuple[float, float]] = field(default_factory=list)
 
 
 @dataclass
@@ -85,6 +90,16 @@ class SoakReport:
                 and not math.isnan(self.stale_after_kill_s)
                 and not math.isnan(self.recovered_after_restart_s)
                 and all(p.exit_code == 0 for p in self.processes.values()))
+
+
+def _trace(samples: list[tuple[float, float]]) -> list[tuple[float, float]]:
+    """One sample per `MEMORY_TRACE_EVERY_S`, as (minutes since the first, MB)."""
+    trace, due = [], samples[0][0]
+    for t, value in samples:
+        if t >= due:
+            trace.append((round((t - samples[0][0]) / 60.0, 2), round(value, 2)))
+            due = t + MEMORY_TRACE_EVERY_S
+    return trace
 
 
 def _rss_mb(pid: int) -> float:
@@ -229,6 +244,7 @@ class Soak:
         if samples:
             figures.memory_start_mb, figures.memory_end_mb = samples[0][1], samples[-1][1]
             figures.memory_slope_mb_per_h = _slope_per_h(samples)
+            figures.memory_trace = _trace(samples)
             span = samples[-1][0] - samples[0][0]
             try:
                 figures.cpu_s = _cpu_s(proc.pid)

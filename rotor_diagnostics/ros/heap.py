@@ -1,4 +1,5 @@
-"""A fixed glibc mmap threshold for the long-running processes (nodes and `record`).
+"""The long-running processes' heap (nodes and `record`): a fixed glibc mmap threshold, and
+the heap's free pages given back to the OS every few seconds.
 
 glibc serves a request of at least `M_MMAP_THRESHOLD` bytes (128 KiB at start) with its own
 mmap, returned to the OS on free, and raises the threshold to the size of each such block
@@ -10,7 +11,15 @@ objects in use stay at 31 MB). Setting the threshold once turns that adjustment 
 keeps the trim threshold at its 128 KiB default): large temporaries go back to the OS when
 freed and the heap stays the size of what is in use.
 
-Only on glibc, and not when the environment sets `MALLOC_MMAP_THRESHOLD_` (the user's choice).
+Blocks below the threshold still leave free holes inside the heap as they come and go: the
+monitor's 37 MB in use sat in a 41–43 MB heap whose free part swung by 1.5 MB, so its
+resident size swung by as much and a 45-minute memory slope read anything from −1.5 to
++2 MB/h on a flat process. `HeapRelease` calls malloc_trim(0) every `RELEASE_PERIOD_S`,
+which gives every free page of the heap back (glibc ≥ 2.8), so the resident size follows
+the memory in use (a swing of 0.2 MB). It costs 0.7 ms a call on that heap.
+
+Only on glibc; the threshold not when the environment sets `MALLOC_MMAP_THRESHOLD_` (the
+user's choice).
 """
 
 from __future__ import annotations
@@ -18,17 +27,43 @@ from __future__ import annotations
 import ctypes
 import os
 import platform
+import time
 
 #: mallopt(3) parameter number of M_MMAP_THRESHOLD.
 M_MMAP_THRESHOLD = -3
 #: Bytes from which a request gets its own mapping (twice glibc's starting value).
 MMAP_THRESHOLD_BYTES = 256 * 1024
+#: Seconds between two returns of the heap's free pages.
+RELEASE_PERIOD_S = 10.0
+
+
+def _is_glibc() -> bool:
+    return platform.libc_ver()[0] == "glibc"
 
 
 def pin_mmap_threshold(threshold: int = MMAP_THRESHOLD_BYTES) -> bool:
     """Fix glibc's mmap threshold at `threshold` bytes; True when it was set."""
-    if platform.libc_ver()[0] != "glibc" or "MALLOC_MMAP_THRESHOLD_" in os.environ:
+    if not _is_glibc() or "MALLOC_MMAP_THRESHOLD_" in os.environ:
         return False
     mallopt = ctypes.CDLL(None).mallopt
     mallopt.argtypes, mallopt.restype = (ctypes.c_int, ctypes.c_int), ctypes.c_int
     return mallopt(M_MMAP_THRESHOLD, threshold) == 1
+
+
+def release_free_pages() -> bool:
+    """Give the heap's free pages back to the OS (malloc_trim(0)); True when some were."""
+    return _is_glibc() and ctypes.CDLL(None).malloc_trim(0) == 1
+
+
+class HeapRelease:
+    """`release_free_pages` at most every `period_s` (monotonic), called from a spin loop."""
+
+    def __init__(self, period_s: float = RELEASE_PERIOD_S) -> None:
+        self.period_s = period_s
+        self._due = time.monotonic() + period_s
+
+    def __call__(self) -> None:
+        now = time.monotonic()
+        if now >= self._due:
+            release_free_pages()
+            self._due = now + self.period_s

@@ -21,7 +21,7 @@ from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
-from rotor_diagnostics.ros.heap import pin_mmap_threshold
+from rotor_diagnostics.ros.heap import HeapRelease, pin_mmap_threshold
 
 EXIT_STARTUP_ERROR = 2
 #: Seconds the spin waits for work before it looks at the stop flag again.
@@ -61,7 +61,8 @@ def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = 
     """Spin the node `make_node()` builds until SIGINT or SIGTERM.
 
     Returns 0, or EXIT_STARTUP_ERROR after printing `name: reason` on stderr when the node
-    raises StartupError while it is built. glibc's mmap threshold is fixed first (`heap`).
+    raises StartupError while it is built. glibc's mmap threshold is fixed first and the
+    heap's free pages are given back while it spins (`heap`).
     """
     pin_mmap_threshold()
     stop = StopRequest()
@@ -72,8 +73,10 @@ def run_node(make_node: Callable[[], Node], name: str, args: list[str] | None = 
     try:
         node = make_node()
         executor.add_node(node)
+        release = HeapRelease()
         while not stop and rclpy.ok():
             executor.spin_once(timeout_sec=SPIN_PERIOD_S)
+            release()
     except StartupError as error:
         print(f"{name}: {error}", file=sys.stderr)
         code = EXIT_STARTUP_ERROR

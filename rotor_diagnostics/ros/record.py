@@ -49,7 +49,7 @@ from rclpy.utilities import remove_ros_args
 from rosbags.interfaces import Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime
 
 from rotor_diagnostics.core.progress import ProgressLine
-from rotor_diagnostics.ros.heap import pin_mmap_threshold
+from rotor_diagnostics.ros.heap import HeapRelease, pin_mmap_threshold
 from rotor_diagnostics.ros.node_main import StopRequest
 from rotor_diagnostics.bags.errors import BagError
 from rotor_diagnostics.bags import (
@@ -257,8 +257,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             print(f"record: recording {' '.join(args.topics or RECORD_TOPICS)} to {output} "
                   f"({args.storage}); Ctrl-C to stop", file=sys.stderr, flush=True)
             flushed = time.monotonic()
+            release = HeapRelease()
             while not stop:
                 executor.spin_once(timeout_sec=0.1)
+                release()
                 progress(writer.messages_written, None,
                          f"{writer.bytes_written / 1e6:.1f} MB -> {output}")
                 if time.monotonic() - flushed > 1.0:

@@ -45,3 +45,34 @@ def test_without_the_pin_glibc_moves_them_into_the_heap() -> None:
 def test_the_environment_wins() -> None:
     pinned, _ = probe("pin", env={"MALLOC_MMAP_THRESHOLD_": "131072"})
     assert pinned == "False"
+
+
+#: Fills 40 MiB of the heap with 200 KiB blocks (below the pinned threshold), each followed by
+#: a small block that keeps it from the heap's top (each page touched), frees the large ones, and prints the
+#: resident MB before and after `release_free_pages`.
+HOLES = """
+from rotor_diagnostics.ros.heap import pin_mmap_threshold, release_free_pages
+def rss_mb():
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * 4096 / 1e6
+pin_mmap_threshold()
+large, small = [], []
+for _ in range(200):
+    block = bytearray(200 << 10)
+    block[::4096] = bytes(50)      # touch every page (calloc's fresh pages are not yet)
+    large.append(block)
+    small.append(bytearray(1024))  # above pymalloc's 512 bytes: from the same heap
+del large, block
+before = rss_mb()
+released = release_free_pages()
+print(released, before, rss_mb())
+"""
+
+
+def test_released_holes_leave_the_resident_size() -> None:
+    out = run([sys.executable, "-c", HOLES], timeout_s=60)
+    assert out.returncode == 0, out.stderr
+    released, before, after = out.stdout.split()
+    assert released == "True"
+    # 40 MB of freed holes were resident and are given back (pages of the small blocks stay)
+    assert float(before) - float(after) > 30.0, out.stdout
