@@ -22,7 +22,7 @@ from rotor_diagnostics.core.stream import ProbeBlock
 
 RPM_TO_RAD_S = math.pi / 30.0
 TWO_PI = 2.0 * math.pi
-DEFAULT_TOLERANCE = 1e-5
+DEFAULT_TOLERANCE = 3e-5
 MAX_STEP_S = 1e-3
 
 # The two integrators and the relative cost of one of their steps (measured: DP5 is six
@@ -251,6 +251,9 @@ class RigSimulator:
         self.sample_dt = 1.0 / config.probes.sample_rate_hz
         self.max_step = MAX_STEP_S
         self.parameters = parameters or LiveParameters.from_config(config)
+        fluid = config.oil_film_supports()
+        self._fluid = (0 in fluid, 3 in fluid)   # config-constant: looked up once, not per block
+        self._faults = self.parameters.probe_faults()   # kept with `parameters` by set_parameters
         self.reset()
         self._compile_integrators()
 
@@ -334,6 +337,7 @@ class RigSimulator:
         if (before.row, before.kind) != (after.row, after.kind):
             self._fault_onset_s = self.time_s
         self.parameters = new
+        self._faults = after
         self._p = p
         self._retarget(omega_now)
         return new
@@ -363,21 +367,21 @@ class RigSimulator:
         signals = np.empty((8, n_samples))
         keyphasor = np.empty(n_samples)
         truth = np.empty(8)
-        fluid = self.config.oil_film_supports()
-        _block_outputs(samples, self._p[P_CLEARANCE], self._p[P_RUB_DELTA_B], self._p[P_RUB_DELTA_B + 1],
-                       0 in fluid, 3 in fluid, self._last_turn, signals, keyphasor, truth)
+        p = self._p
+        _block_outputs(samples, p[P_CLEARANCE], p[P_RUB_DELTA_B], p[P_RUB_DELTA_B + 1],
+                       self._fluid[0], self._fluid[1], self._last_turn, signals, keyphasor, truth)
         noise = self.parameters.probe_noise_um
         if noise > 0.0:
             signals += self._rng.normal(0.0, noise, signals.shape)
         displacement, keyphasor = apply_probe_faults(
-            times, signals, keyphasor, samples[:, THETA], self.parameters.probe_faults(),
+            times, signals, keyphasor, samples[:, THETA], self._faults,
             self._fault_rng, self._fault_onset_s)
         block = ProbeBlock(time_s=times, displacement_um=displacement, keyphasor=keyphasor)
         # Keep θ small: wrap it by whole turns (the keyphasor continues seamlessly).
         turns = math.floor(self._state[THETA] / TWO_PI)
         self._state[THETA] -= turns * TWO_PI
         self._last_turn = math.floor(samples[-1, THETA] / TWO_PI) - turns
-        return block, self._ground_truth(truth, bool(fluid), self._stats - steps_before)
+        return block, self._ground_truth(truth, any(self._fluid), self._stats - steps_before)
 
     def _integrate(self, t0: float, n_samples: int, samples: np.ndarray) -> None:
         """Integrate one block with whichever integrator is cheaper for the motion now.
