@@ -46,17 +46,19 @@ def _block_outputs(samples: np.ndarray, clearance: float, delta_b: float, delta_
     keyphasor pulses and the ground-truth reductions (the `TRUTH_*` slots of `truth`).
 
     Compiled, since per-sample work in Python (a dozen numpy reductions per block) cost as
-    much as the integration itself in smooth motion.
+    much as the integration itself in smooth motion. Radii are compared and maximised as
+    squares (one square root per reduction, not four per sample).
     """
     n = samples.shape[0]
-    ecc_max = 0.0
-    r_b_max = 0.0
-    r_c_max = 0.0
+    ecc2_max = 0.0
+    r2_b_max = 0.0
+    r2_c_max = 0.0
     in_b = 0
     in_c = 0
     either = 0
     previous = last_turn
-    inv_c = 1.0 / clearance
+    delta2_b = delta_b * delta_b
+    delta2_c = delta_c * delta_c
     for k in range(n):
         for j in range(4):
             signals[2 * j, k] = samples[k, j] * 1e6
@@ -64,27 +66,27 @@ def _block_outputs(samples: np.ndarray, clearance: float, delta_b: float, delta_
         turn = math.floor(samples[k, THETA] / TWO_PI)
         keyphasor[k] = 1.0 if turn > previous else 0.0
         previous = turn
-        ecc_a = math.hypot(samples[k, 0], samples[k, 4]) * inv_c
-        ecc_d = math.hypot(samples[k, 3], samples[k, 7]) * inv_c
-        if fluid_a and ecc_a > ecc_max:
-            ecc_max = ecc_a
-        if fluid_d and ecc_d > ecc_max:
-            ecc_max = ecc_d
-        r_b = math.hypot(samples[k, 1], samples[k, 5])
-        r_c = math.hypot(samples[k, 2], samples[k, 6])
-        r_b_max = max(r_b_max, r_b)
-        r_c_max = max(r_c_max, r_c)
-        b = r_b > delta_b
-        c = r_c > delta_c
+        ecc2_a = samples[k, 0] * samples[k, 0] + samples[k, 4] * samples[k, 4]
+        ecc2_d = samples[k, 3] * samples[k, 3] + samples[k, 7] * samples[k, 7]
+        if fluid_a and ecc2_a > ecc2_max:
+            ecc2_max = ecc2_a
+        if fluid_d and ecc2_d > ecc2_max:
+            ecc2_max = ecc2_d
+        r2_b = samples[k, 1] * samples[k, 1] + samples[k, 5] * samples[k, 5]
+        r2_c = samples[k, 2] * samples[k, 2] + samples[k, 6] * samples[k, 6]
+        r2_b_max = max(r2_b_max, r2_b)
+        r2_c_max = max(r2_c_max, r2_c)
+        b = r2_b > delta2_b
+        c = r2_c > delta2_c
         in_b += b
         in_c += c
         either += b or c
         if k == n - 1:
-            truth[TRUTH_ECC_A] = ecc_a
-            truth[TRUTH_ECC_D] = ecc_d
-    truth[TRUTH_ECC_MAX] = ecc_max
-    truth[TRUTH_R_B] = r_b_max
-    truth[TRUTH_R_C] = r_c_max
+            truth[TRUTH_ECC_A] = math.sqrt(ecc2_a) / clearance
+            truth[TRUTH_ECC_D] = math.sqrt(ecc2_d) / clearance
+    truth[TRUTH_ECC_MAX] = math.sqrt(ecc2_max) / clearance
+    truth[TRUTH_R_B] = math.sqrt(r2_b_max)
+    truth[TRUTH_R_C] = math.sqrt(r2_c_max)
     truth[TRUTH_IN_B] = in_b
     truth[TRUTH_IN_C] = in_c
     truth[TRUTH_FRACTION] = either / n
