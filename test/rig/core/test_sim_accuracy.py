@@ -8,9 +8,10 @@ its amplitude by < 1 %, the rub contact fraction by < 1 % absolute, the PoincarÃ
 at all.
 
 The shipped tolerance (DEFAULT_TOLERANCE = 3e-5 of C) is the loosest of 1e-5, 3e-5, 1e-4
-that passes here: at 1e-4 (from the state settled at 1e-5), paper_rig's whirl with rub (700 rad/s) changes a line's amplitude
-by 1.2 % when the tolerance is halved; at 3e-5 by 0.33 %. The tightest margin at 3e-5 is
-test_rig at 2000 r/min with the bar tightened (P2): 8e-4 C of the 1e-3 C allowed.
+that passes here: at 1e-4 (from the state settled at 1e-5), paper_rig's whirl with rub
+(700 rad/s) changes a line's amplitude by 1.2 % when the tolerance is halved; at 3e-5 by
+0.33 %. The tightest margin at 3e-5 is test_rig at 2000 r/min with the bar tightened (P2):
+8e-4 C of the 1e-3 C allowed.
 """
 
 import math
