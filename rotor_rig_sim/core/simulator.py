@@ -31,12 +31,9 @@ INTEGRATORS = (integrate_samples, integrate_samples_stiff)
 STEP_COST = (1.0, 2.4)
 # Every this many blocks — and at once when a block costs 4× the one after the last
 # decision — the other integrator tries the block on a budget of 80 % of the current one's
-# cost; it takes over if it finishes within it. Each failed try doubles the interval, up
-# to PROBE_BACKOFF_MAX times (a try costs up to 0.8 of a block: 3 % of the run in a steady
-# regime at 25 blocks); a switch or a cost jump restores it. Decisions use step counts
-# only, so runs stay deterministic.
+# cost; it takes over if it finishes within it. Decisions use step counts only, so runs
+# stay deterministic.
 PROBE_EVERY_BLOCKS = 25
-PROBE_BACKOFF_MAX = 8
 PROBE_MIN_STEPS = 40
 PROBE_COST_JUMP = 4.0
 
@@ -288,7 +285,6 @@ class RigSimulator:
         self._last_steps = 0
         self._decision_steps = math.inf   # steps of the first block after the last decision
         self._blocks_since_probe = PROBE_EVERY_BLOCKS   # decide on the second block
-        self._probe_interval = PROBE_EVERY_BLOCKS
         self._stats = np.zeros(3, dtype=np.int64)
         omega = self.parameters.speed_rpm * RPM_TO_RAD_S if at_speed else 0.0
         self._p = self._build(self.parameters, omega)
@@ -397,10 +393,9 @@ class RigSimulator:
         equations stiff (oil whirl and whip at high eccentricity).
         """
         self._blocks_since_probe += 1
-        jump = self._last_steps > PROBE_COST_JUMP * self._decision_steps
-        if jump:
-            self._probe_interval = PROBE_EVERY_BLOCKS
-        if (jump or self._blocks_since_probe >= self._probe_interval) and self._last_steps >= PROBE_MIN_STEPS:
+        due = self._blocks_since_probe >= PROBE_EVERY_BLOCKS \
+            or self._last_steps > PROBE_COST_JUMP * self._decision_steps
+        if due and self._last_steps >= PROBE_MIN_STEPS:
             self._blocks_since_probe = 0
             self._decision_steps = math.inf
             other = 1 - self._method
@@ -410,7 +405,6 @@ class RigSimulator:
             h = INTEGRATORS[other](trial, t0, self.sample_dt, n_samples, self._p, self._h[other],
                                    self.tolerance, self.max_step, samples, stats, budget)
             if h > 0.0:
-                self._probe_interval = PROBE_EVERY_BLOCKS
                 self._method = other
                 self._h[other] = h
                 self._state[:] = trial
@@ -418,7 +412,6 @@ class RigSimulator:
                 self._last_steps = int(stats[STAT_STEPS])
                 self._decision_steps = self._last_steps
                 return
-            self._probe_interval = min(2 * self._probe_interval, PROBE_BACKOFF_MAX * PROBE_EVERY_BLOCKS)
         before = int(self._stats[STAT_STEPS])
         method = self._method
         self._h[method] = INTEGRATORS[method](self._state, t0, self.sample_dt, n_samples, self._p,
