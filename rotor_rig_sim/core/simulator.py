@@ -22,7 +22,7 @@ from rotor_diagnostics.core.stream import ProbeBlock
 
 RPM_TO_RAD_S = math.pi / 30.0
 TWO_PI = 2.0 * math.pi
-DEFAULT_TOLERANCE = 1e-5
+DEFAULT_TOLERANCE = 3e-5
 MAX_STEP_S = 1e-3
 
 # The two integrators and the relative cost of one of their steps (measured: DP5 is six
@@ -46,17 +46,19 @@ def _block_outputs(samples: np.ndarray, clearance: float, delta_b: float, delta_
     keyphasor pulses and the ground-truth reductions (the `TRUTH_*` slots of `truth`).
 
     Compiled, since per-sample work in Python (a dozen numpy reductions per block) cost as
-    much as the integration itself in smooth motion.
+    much as the integration itself in smooth motion. Radii are compared and maximised as
+    squares (one square root per reduction, not four per sample).
     """
     n = samples.shape[0]
-    ecc_max = 0.0
-    r_b_max = 0.0
-    r_c_max = 0.0
+    ecc2_max = 0.0
+    r2_b_max = 0.0
+    r2_c_max = 0.0
     in_b = 0
     in_c = 0
     either = 0
     previous = last_turn
-    inv_c = 1.0 / clearance
+    delta2_b = delta_b * delta_b
+    delta2_c = delta_c * delta_c
     for k in range(n):
         for j in range(4):
             signals[2 * j, k] = samples[k, j] * 1e6
@@ -64,27 +66,27 @@ def _block_outputs(samples: np.ndarray, clearance: float, delta_b: float, delta_
         turn = math.floor(samples[k, THETA] / TWO_PI)
         keyphasor[k] = 1.0 if turn > previous else 0.0
         previous = turn
-        ecc_a = math.hypot(samples[k, 0], samples[k, 4]) * inv_c
-        ecc_d = math.hypot(samples[k, 3], samples[k, 7]) * inv_c
-        if fluid_a and ecc_a > ecc_max:
-            ecc_max = ecc_a
-        if fluid_d and ecc_d > ecc_max:
-            ecc_max = ecc_d
-        r_b = math.hypot(samples[k, 1], samples[k, 5])
-        r_c = math.hypot(samples[k, 2], samples[k, 6])
-        r_b_max = max(r_b_max, r_b)
-        r_c_max = max(r_c_max, r_c)
-        b = r_b > delta_b
-        c = r_c > delta_c
+        ecc2_a = samples[k, 0] * samples[k, 0] + samples[k, 4] * samples[k, 4]
+        ecc2_d = samples[k, 3] * samples[k, 3] + samples[k, 7] * samples[k, 7]
+        if fluid_a and ecc2_a > ecc2_max:
+            ecc2_max = ecc2_a
+        if fluid_d and ecc2_d > ecc2_max:
+            ecc2_max = ecc2_d
+        r2_b = samples[k, 1] * samples[k, 1] + samples[k, 5] * samples[k, 5]
+        r2_c = samples[k, 2] * samples[k, 2] + samples[k, 6] * samples[k, 6]
+        r2_b_max = max(r2_b_max, r2_b)
+        r2_c_max = max(r2_c_max, r2_c)
+        b = r2_b > delta2_b
+        c = r2_c > delta2_c
         in_b += b
         in_c += c
         either += b or c
         if k == n - 1:
-            truth[TRUTH_ECC_A] = ecc_a
-            truth[TRUTH_ECC_D] = ecc_d
-    truth[TRUTH_ECC_MAX] = ecc_max
-    truth[TRUTH_R_B] = r_b_max
-    truth[TRUTH_R_C] = r_c_max
+            truth[TRUTH_ECC_A] = math.sqrt(ecc2_a) / clearance
+            truth[TRUTH_ECC_D] = math.sqrt(ecc2_d) / clearance
+    truth[TRUTH_ECC_MAX] = math.sqrt(ecc2_max) / clearance
+    truth[TRUTH_R_B] = math.sqrt(r2_b_max)
+    truth[TRUTH_R_C] = math.sqrt(r2_c_max)
     truth[TRUTH_IN_B] = in_b
     truth[TRUTH_IN_C] = in_c
     truth[TRUTH_FRACTION] = either / n
@@ -251,6 +253,9 @@ class RigSimulator:
         self.sample_dt = 1.0 / config.probes.sample_rate_hz
         self.max_step = MAX_STEP_S
         self.parameters = parameters or LiveParameters.from_config(config)
+        fluid = config.oil_film_supports()
+        self._fluid = (0 in fluid, 3 in fluid)   # config-constant: looked up once, not per block
+        self._faults = self.parameters.probe_faults()   # kept with `parameters` by set_parameters
         self.reset()
         self._compile_integrators()
 
@@ -334,6 +339,7 @@ class RigSimulator:
         if (before.row, before.kind) != (after.row, after.kind):
             self._fault_onset_s = self.time_s
         self.parameters = new
+        self._faults = after
         self._p = p
         self._retarget(omega_now)
         return new
@@ -363,21 +369,21 @@ class RigSimulator:
         signals = np.empty((8, n_samples))
         keyphasor = np.empty(n_samples)
         truth = np.empty(8)
-        fluid = self.config.oil_film_supports()
-        _block_outputs(samples, self._p[P_CLEARANCE], self._p[P_RUB_DELTA_B], self._p[P_RUB_DELTA_B + 1],
-                       0 in fluid, 3 in fluid, self._last_turn, signals, keyphasor, truth)
+        p = self._p
+        _block_outputs(samples, p[P_CLEARANCE], p[P_RUB_DELTA_B], p[P_RUB_DELTA_B + 1],
+                       self._fluid[0], self._fluid[1], self._last_turn, signals, keyphasor, truth)
         noise = self.parameters.probe_noise_um
         if noise > 0.0:
             signals += self._rng.normal(0.0, noise, signals.shape)
         displacement, keyphasor = apply_probe_faults(
-            times, signals, keyphasor, samples[:, THETA], self.parameters.probe_faults(),
+            times, signals, keyphasor, samples[:, THETA], self._faults,
             self._fault_rng, self._fault_onset_s)
         block = ProbeBlock(time_s=times, displacement_um=displacement, keyphasor=keyphasor)
         # Keep θ small: wrap it by whole turns (the keyphasor continues seamlessly).
         turns = math.floor(self._state[THETA] / TWO_PI)
         self._state[THETA] -= turns * TWO_PI
         self._last_turn = math.floor(samples[-1, THETA] / TWO_PI) - turns
-        return block, self._ground_truth(truth, bool(fluid), self._stats - steps_before)
+        return block, self._ground_truth(truth, any(self._fluid), self._stats - steps_before)
 
     def _integrate(self, t0: float, n_samples: int, samples: np.ndarray) -> None:
         """Integrate one block with whichever integrator is cheaper for the motion now.
