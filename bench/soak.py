@@ -8,8 +8,8 @@ SetParameters service), kills the rig with SIGKILL once in the middle and starts
 then stops everything with SIGINT and reads the bag back. `record` splits the bag every
 `--bag-split-s` seconds (`--max-bag-duration`, as a recording meant to run for hours should:
 the MCAP writer holds each file's chunk index until that file closes). It prints, per process: the
-resident-memory slope after warm-up (least squares over the samples after the first
-quarter; target < 1 MB per hour), CPU seconds and the mean CPU share; for the monitor: the
+resident-memory slope after warm-up (Theil–Sen over the samples after the first quarter,
+least squares beside it; target < 1 MB per hour), CPU seconds and the mean CPU share; for the monitor: the
 seconds from the rig's death to a STALE `condition` status and from its restart to the
 first non-STALE one; for the bag: that it reads to its end (messages, probe blocks, damage).
 Exit 0 when every target holds, 1 otherwise.
@@ -36,12 +36,14 @@ os.environ.setdefault("ROS_DOMAIN_ID", str(random.SystemRandom().randint(102, 20
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
 os.environ.pop("ROS_LOCALHOST_ONLY", None)
 
+import numpy as np  # noqa: E402
 import rclpy  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus  # noqa: E402
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue  # noqa: E402
 from rcl_interfaces.srv import SetParameters  # noqa: E402
 from rclpy.context import Context  # noqa: E402
 from rclpy.executors import SingleThreadedExecutor  # noqa: E402
+from scipy.stats import theilslopes  # noqa: E402
 
 from rotor_diagnostics.bags import BagDamaged, BagReader, PROBES_TOPIC  # noqa: E402
 
@@ -61,6 +63,7 @@ class ProcessFigures:
     memory_start_mb: float = 0.0
     memory_end_mb: float = 0.0
     memory_slope_mb_per_h: float = float("nan")
+    memory_least_squares_slope_mb_per_h: float = float("nan")
     cpu_s: float = 0.0
     cpu_share: float = 0.0
     exit_code: int | None = None
@@ -76,6 +79,7 @@ class SoakReport:
     processes: dict[str, ProcessFigures] = field(default_factory=dict)
     changes_accepted: int = 0
     changes_sent: int = 0
+    changes_failed: list[str] = field(default_factory=list)
     stale_after_kill_s: float = float("nan")
     recovered_after_restart_s: float = float("nan")
     bag_files: int = 0
@@ -114,17 +118,28 @@ def _cpu_s(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
+def _after_warm_up(samples: list[tuple[float, float]]) -> tuple[np.ndarray, np.ndarray]:
+    """(hours, MB) of the samples after the first quarter of the run."""
+    t, v = np.array(samples, dtype=float).reshape(-1, 2).T
+    kept = t >= t[0] + 0.25 * (t[-1] - t[0]) if t.size else t.astype(bool)
+    return t[kept] / 3600.0, v[kept]
+
+
 def _slope_per_h(samples: list[tuple[float, float]]) -> float:
-    """Least-squares slope (per hour) of (t, value) samples after the first quarter."""
-    if len(samples) < 4:
-        return float("nan")
-    start = samples[0][0] + 0.25 * (samples[-1][0] - samples[0][0])
-    kept = [(t, v) for t, v in samples if t >= start]
-    n = len(kept)
-    mt = sum(t for t, _ in kept) / n
-    mv = sum(v for _, v in kept) / n
-    den = sum((t - mt) ** 2 for t, _ in kept)
-    return 3600.0 * sum((t - mt) * (v - mv) for t, v in kept) / den if den else float("nan")
+    """Theil–Sen slope (MB per hour) after warm-up: the median of the pairwise slopes.
+
+    A sample taken while the monitor holds an assessment's temporaries reads a few MB high,
+    one taken just after the heap was trimmed reads low; least squares follows such
+    outliers (±2 MB/h over 45 min on a flat process), the median of pairwise slopes does not.
+    """
+    t, v = _after_warm_up(samples)
+    return float(theilslopes(v, t)[0]) if t.size >= 4 else float("nan")
+
+
+def _least_squares_slope_per_h(samples: list[tuple[float, float]]) -> float:
+    """Least-squares slope (MB per hour) after warm-up, printed beside Theil–Sen's."""
+    t, v = _after_warm_up(samples)
+    return float(np.polyfit(t, v, 1)[0]) if t.size >= 4 else float("nan")
 
 
 class Soak:
@@ -179,6 +194,7 @@ class Soak:
         name, value = CHANGES[index % len(CHANGES)]
         self.report.changes_sent += 1
         if not self.set_client.wait_for_service(timeout_sec=5.0):
+            self.report.changes_failed.append(f"{name} := {value:g}: no service in 5 s")
             return
         request = SetParameters.Request(parameters=[Parameter(name=name, value=ParameterValue(
             type=ParameterType.PARAMETER_DOUBLE, double_value=value))])
@@ -186,8 +202,13 @@ class Soak:
         end = time.monotonic() + 10.0
         while not future.done() and time.monotonic() < end:
             self.executor.spin_once(timeout_sec=0.1)
-        if future.done() and future.result().results[0].successful:
+        if not future.done():
+            self.report.changes_failed.append(f"{name} := {value:g}: no answer in 10 s")
+        elif future.result().results[0].successful:
             self.report.changes_accepted += 1
+        else:
+            self.report.changes_failed.append(f"{name} := {value:g}: "
+                                              + future.result().results[0].reason)
 
     def wait_level(self, since: float, stale: bool, timeout_s: float) -> float:
         end = time.monotonic() + timeout_s
@@ -244,6 +265,7 @@ class Soak:
         if samples:
             figures.memory_start_mb, figures.memory_end_mb = samples[0][1], samples[-1][1]
             figures.memory_slope_mb_per_h = _slope_per_h(samples)
+            figures.memory_least_squares_slope_mb_per_h = _least_squares_slope_per_h(samples)
             figures.memory_trace = _trace(samples)
             span = samples[-1][0] - samples[0][0]
             try:
@@ -288,11 +310,14 @@ class Soak:
 def print_report(report: SoakReport) -> None:
     print(f"Soak: {report.minutes:g} min; parameter changes accepted "
           f"{report.changes_accepted}/{report.changes_sent}\n")
+    for failed in report.changes_failed:
+        print(f"  not accepted: {failed}")
     print(f"  {'process':18s} {'RSS start':>10s} {'RSS end':>9s} {'slope MB/h':>11s} "
-          f"{'CPU s':>7s} {'CPU share':>9s} {'exit':>5s}")
+          f"{'(lsq)':>7s} {'CPU s':>7s} {'CPU share':>9s} {'exit':>5s}")
     for p in report.processes.values():
         print(f"  {p.name:18s} "
               f"{p.memory_start_mb:9.1f}M {p.memory_end_mb:8.1f}M {p.memory_slope_mb_per_h:11.2f} "
+              f"{p.memory_least_squares_slope_mb_per_h:7.2f} "
               f"{p.cpu_s:7.1f} {100 * p.cpu_share:8.0f}% {p.exit_code!s:>5s}")
     print(f"\n  monitor STALE {report.stale_after_kill_s:.2f} s after the rig was killed; "
           f"recovered {report.recovered_after_restart_s:.2f} s after its restart")
