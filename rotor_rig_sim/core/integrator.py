@@ -9,7 +9,8 @@ Three steppers over the one right-hand side `model.rhs`:
 - `integrate_samples_stiff`: the linearly implicit Rosenbrock-W method ROS34PW2 with the
   same interface, for when a journal orbits near the shell and the squeeze film makes the
   equations stiff (explicit steps would then be limited by stability, not accuracy).
-  The simulator picks whichever is cheaper, block by block.
+  The simulator picks whichever is cheaper, block by block (with a third, Bogacki–Shampine
+  3(2) in `explicit.py`, for explicit steps bound by stability).
 - `rk4_step`: classical fixed-step RK4, used by the sweeps with a whole number of steps
   per revolution at constant speed, as in the paper (nondimensional step 2π/steps).
 """

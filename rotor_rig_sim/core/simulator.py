@@ -14,6 +14,7 @@ import numpy as np
 from numba import njit
 
 from rotor_rig_sim.core.config import PRELOAD_MAX_N, RigConfig
+from rotor_rig_sim.core.explicit import integrate_samples_bs3
 from rotor_rig_sim.core.integrator import STAT_FORCED, STAT_REJECTED, STAT_STEPS, integrate_samples, integrate_samples_stiff
 from rotor_rig_sim.core.probe_faults import FAULT_KINDS, ProbeFaults, apply_probe_faults
 from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, P_CONTACT_RATIO, P_RUB_DELTA_B, THETA, build_parameters, \
@@ -25,13 +26,14 @@ TWO_PI = 2.0 * math.pi
 DEFAULT_TOLERANCE = 3e-5
 MAX_STEP_S = 1e-3
 
-# The two integrators and the relative cost of one of their steps (measured: DP5 is six
-# right-hand sides; ROS34PW2 four plus a Jacobian and an 8×8 LU).
-INTEGRATORS = (integrate_samples, integrate_samples_stiff)
-STEP_COST = (1.0, 2.4)
+# The integrators and the relative cost of one of their steps (measured: DP5 is six
+# right-hand sides; ROS34PW2 four plus a Jacobian and an 8×8 LU; BS3 three).
+# DP5 must stay index 0: it starts every run.
+INTEGRATORS = (integrate_samples, integrate_samples_stiff, integrate_samples_bs3)
+STEP_COST = (1.0, 2.4, 0.5)
 # Every this many blocks — and at once when a block costs 4× the one after the last
-# decision — the other integrator tries the block on a budget of 80 % of the current one's
-# cost; it takes over if it finishes within it. Decisions use step counts only, so runs
+# decision — the other integrators try the block in turn, each on a budget of 80 % of the
+# current one's cost; the first to finish within it takes over. Decisions use step counts only, so runs
 # stay deterministic.
 PROBE_EVERY_BLOCKS = 25
 PROBE_MIN_STEPS = 40
@@ -260,7 +262,7 @@ class RigSimulator:
         self._compile_integrators()
 
     def _compile_integrators(self) -> None:
-        """Run both integrators for one sample on a copy of the state.
+        """Run every integrator for one sample on a copy of the state.
 
         numba compiles on first call: doing it here, at start-up, keeps a first switch to
         the stiff method (at whirl onset) from stalling a live rig for seconds.
@@ -280,7 +282,7 @@ class RigSimulator:
         self._fault_rng = np.random.default_rng([self.seed, 1])
         self._fault_onset_s = 0.0
         self._sample_index = 0
-        self._h = [self.sample_dt, self.sample_dt]
+        self._h = [self.sample_dt] * len(INTEGRATORS)
         self._method = 0
         self._last_steps = 0
         self._decision_steps = math.inf   # steps of the first block after the last decision
@@ -390,7 +392,10 @@ class RigSimulator:
 
         Explicit DP5(4) wins for smooth motion and impacts; the linearly implicit ROS34PW2
         wins by 10–25× when a journal orbits near the shell and its squeeze film makes the
-        equations stiff (oil whirl and whip at high eccentricity).
+        equations stiff (oil whirl and whip at high eccentricity); explicit BS3(2) wins
+        where explicit steps are bound by stability, not accuracy, but the film is not
+        stiff enough for ROS34PW2 (paper_rig's whip at 1400 rad/s, test_rig's 1X at
+        1500–1800 r/min: 1.2× faster than DP5).
         """
         self._blocks_since_probe += 1
         due = self._blocks_since_probe >= PROBE_EVERY_BLOCKS \
@@ -398,20 +403,9 @@ class RigSimulator:
         if due and self._last_steps >= PROBE_MIN_STEPS:
             self._blocks_since_probe = 0
             self._decision_steps = math.inf
-            other = 1 - self._method
-            budget = int(0.8 * self._last_steps * STEP_COST[self._method] / STEP_COST[other])
-            trial = self._state.copy()
-            stats = np.zeros(3, dtype=np.int64)
-            h = INTEGRATORS[other](trial, t0, self.sample_dt, n_samples, self._p, self._h[other],
-                                   self.tolerance, self.max_step, samples, stats, budget)
-            if h > 0.0:
-                self._method = other
-                self._h[other] = h
-                self._state[:] = trial
-                self._stats += stats
-                self._last_steps = int(stats[STAT_STEPS])
-                self._decision_steps = self._last_steps
-                return
+            for other in range(len(INTEGRATORS)):
+                if other != self._method and self._try_method(other, t0, n_samples, samples):
+                    return
         before = int(self._stats[STAT_STEPS])
         method = self._method
         self._h[method] = INTEGRATORS[method](self._state, t0, self.sample_dt, n_samples, self._p,
@@ -420,6 +414,27 @@ class RigSimulator:
         self._last_steps = int(self._stats[STAT_STEPS]) - before
         if math.isinf(self._decision_steps):
             self._decision_steps = self._last_steps
+
+    def _try_method(self, other: int, t0: float, n_samples: int, samples: np.ndarray) -> bool:
+        """Integrate the block with integrator `other` on 80 % of the current one's cost.
+
+        If it finishes within that budget it takes over (its block stands); otherwise the
+        state is untouched and only the trial's compute was spent.
+        """
+        budget = int(0.8 * self._last_steps * STEP_COST[self._method] / STEP_COST[other])
+        trial = self._state.copy()
+        stats = np.zeros(3, dtype=np.int64)
+        h = INTEGRATORS[other](trial, t0, self.sample_dt, n_samples, self._p, self._h[other],
+                               self.tolerance, self.max_step, samples, stats, budget)
+        if h <= 0.0:
+            return False
+        self._method = other
+        self._h[other] = h
+        self._state[:] = trial
+        self._stats += stats
+        self._last_steps = int(stats[STAT_STEPS])
+        self._decision_steps = self._last_steps
+        return True
 
     def _ground_truth(self, truth: np.ndarray, has_fluid: bool, steps: np.ndarray) -> RigState:
         """The block's RigState from the reductions of `_block_outputs`.

@@ -1,0 +1,127 @@
+"""Bogacki–Shampine 3(2): a cheaper explicit stepper for stability-bound motion.
+
+Where a journal's squeeze film puts a large real eigenvalue in the equations (oil whip at
+paper_rig's 1400 rad/s), explicit steps are limited by stability, not accuracy. BS3 takes
+three new right-hand sides per step (FSAL) for a real-axis stability interval of ≈ 2.5,
+against DP5's six for ≈ 3.3: about 1.5× more step length per right-hand side. Same
+interface, error norm and sampling as `integrator.integrate_samples`; samples between steps
+come from cubic Hermite interpolation of the FSAL derivatives (3rd order, like the method).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from rotor_rig_sim.core.integrator import (MIN_STEP_S, PI_BETA, STAT_FORCED, STAT_REJECTED,
+                                           STAT_STEPS, _error_norm, _sample_at_step)
+from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, rhs, speed_at
+
+# Bogacki & Shampine (1989): c = (0, 1/2, 3/4, 1); b = (2/9, 1/3, 4/9); the error weights are
+# b − b̂ with b̂ = (7/24, 1/4, 1/3, 1/8), the 4th stage being f at the new point (FSAL).
+BS_B1, BS_B2, BS_B3 = 2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0
+BS_E1, BS_E2, BS_E3, BS_E4 = -5.0 / 72.0, 1.0 / 12.0, 1.0 / 9.0, -1.0 / 8.0
+BS_ALPHA = 1.0 / 3.0 - 0.75 * PI_BETA   # PI control for a local error of order 3
+# The simulator's tolerance is scaled by this for BS3: a 3rd-order method's global error
+# per unit of local tolerance is larger than DP5's, and at the full tolerance the periodic
+# regimes miss test_sim_accuracy's pointwise bar (1.35e-7 m against 1e-7 at test_rig
+# 2000 r/min, bar tightened). Where BS3 is chosen, steps are bound by stability, so this
+# costs little (5 % more steps at paper_rig's 1400 rad/s).
+BS_TOLERANCE_SCALE = 0.5
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _hermite_samples(out: np.ndarray, state: np.ndarray, y1: np.ndarray, f0: np.ndarray,
+                     f1: np.ndarray, t: float, h: float, t0: float, sample_dt: float,
+                     n_samples: int, next_sample: int) -> int:
+    """Cubic Hermite samples for the slots inside (t, t + h]; the next slot."""
+    t_new = t + h
+    n = N_STATE
+    while next_sample < n_samples and t0 + next_sample * sample_dt <= t_new + 1e-15:
+        s = (t0 + next_sample * sample_dt - t) / h
+        s2 = s * s
+        s3 = s2 * s
+        h00 = 2.0 * s3 - 3.0 * s2 + 1.0
+        h10 = s3 - 2.0 * s2 + s
+        h01 = -2.0 * s3 + 3.0 * s2
+        h11 = s3 - s2
+        for i in range(n):
+            out[next_sample, i] = h00 * state[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i]
+        next_sample += 1
+    return next_sample
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def integrate_samples_bs3(state: np.ndarray, t0: float, sample_dt: float, n_samples: int,
+                          p: np.ndarray, h: float, tolerance: float, max_step: float,
+                          out: np.ndarray, stats: np.ndarray, max_steps: int = -1) -> float:
+    """As `integrate_samples`, with the Bogacki–Shampine 3(2) pair (see the module docstring)."""
+    n = N_STATE
+    k1 = np.empty(n); k2 = np.empty(n); k3 = np.empty(n); k4 = np.empty(n)
+    y1 = np.empty(n); tmp = np.empty(n); err = np.empty(n)
+    tolerance = tolerance * BS_TOLERANCE_SCALE
+    clearance = p[P_CLEARANCE]
+    t = t0
+    t_end = t0 + n_samples * sample_dt
+    next_sample = 0
+    taken = 0
+    error_old = 1e-4
+    rhs(t, state, p, k1)
+    while True:
+        next_sample = _sample_at_step(out, state, t0, sample_dt, n_samples, next_sample, t)
+        if t >= t_end - 1e-15:
+            break
+        h = min(h, max_step, t_end - t)
+        rejected = False
+        while True:
+            for i in range(n):
+                tmp[i] = state[i] + 0.5 * h * k1[i]
+            rhs(t + 0.5 * h, tmp, p, k2)
+            for i in range(n):
+                tmp[i] = state[i] + 0.75 * h * k2[i]
+            rhs(t + 0.75 * h, tmp, p, k3)
+            finite = True
+            for i in range(n):
+                y1[i] = state[i] + h * (BS_B1 * k1[i] + BS_B2 * k2[i] + BS_B3 * k3[i])
+                if not math.isfinite(y1[i]):
+                    finite = False
+            if finite:
+                rhs(t + h, y1, p, k4)
+                for i in range(n):
+                    err[i] = h * (BS_E1 * k1[i] + BS_E2 * k2[i] + BS_E3 * k3[i] + BS_E4 * k4[i])
+                omega, _ = speed_at(t, p)
+                error = _error_norm(state, y1, err, clearance, omega, tolerance)
+            else:
+                error = math.inf
+            if error <= 1.0 or (h <= MIN_STEP_S and finite):
+                if error > 1.0:
+                    stats[STAT_FORCED] += 1
+                break
+            stats[STAT_REJECTED] += 1
+            rejected = True
+            if not finite and h <= MIN_STEP_S:
+                raise FloatingPointError("non-finite state at the minimum step size")
+            if finite:
+                h = max(MIN_STEP_S, h * max(0.1, 0.9 * error ** -BS_ALPHA))
+            else:
+                h = max(MIN_STEP_S, 0.1 * h)
+        next_sample = _hermite_samples(out, state, y1, k1, k4, t, h, t0, sample_dt, n_samples,
+                                       next_sample)
+        t = t + h
+        for i in range(n):
+            state[i] = y1[i]
+            k1[i] = k4[i]
+        stats[STAT_STEPS] += 1
+        taken += 1
+        # PI control, as in DP5: damps the step-to-step error oscillation at the stability edge.
+        error = max(error, 1e-4)
+        factor = min(5.0, max(0.2, 0.9 * error ** -BS_ALPHA * error_old ** PI_BETA))
+        if rejected:
+            factor = min(factor, 1.0)
+        h = h * factor
+        error_old = error
+        if max_steps >= 0 and taken >= max_steps and t < t_end - 1e-15:
+            return -1.0
+    return h
