@@ -16,7 +16,8 @@ import numpy as np
 from numba import njit
 
 from rotor_rig_sim.core.integrator import (MIN_STEP_S, PI_BETA, STAT_FORCED, STAT_REJECTED,
-                                           STAT_STEPS, _error_norm, _sample_at_step)
+                                           STAT_STEPS, _error_norm, _pi_factor, _retry_step,
+                                           _sample_at_step)
 from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, rhs, speed_at
 
 # Bogacki & Shampine (1989): c = (0, 1/2, 3/4, 1); b = (2/9, 1/3, 4/9); the error weights are
@@ -101,12 +102,7 @@ def integrate_samples_bs3(state: np.ndarray, t0: float, sample_dt: float, n_samp
                 break
             stats[STAT_REJECTED] += 1
             rejected = True
-            if not finite and h <= MIN_STEP_S:
-                raise FloatingPointError("non-finite state at the minimum step size")
-            if finite:
-                h = max(MIN_STEP_S, h * max(0.1, 0.9 * error ** -BS_ALPHA))
-            else:
-                h = max(MIN_STEP_S, 0.1 * h)
+            h = _retry_step(h, error, finite, BS_ALPHA)
         next_sample = _hermite_samples(out, state, y1, k1, k4, t, h, t0, sample_dt, n_samples,
                                        next_sample)
         t = t + h
@@ -115,12 +111,8 @@ def integrate_samples_bs3(state: np.ndarray, t0: float, sample_dt: float, n_samp
             k1[i] = k4[i]
         stats[STAT_STEPS] += 1
         taken += 1
-        # PI control, as in DP5: damps the step-to-step error oscillation at the stability edge.
         error = max(error, 1e-4)
-        factor = min(5.0, max(0.2, 0.9 * error ** -BS_ALPHA * error_old ** PI_BETA))
-        if rejected:
-            factor = min(factor, 1.0)
-        h = h * factor
+        h = h * _pi_factor(error, error_old, rejected, BS_ALPHA)   # PI control, as in DP5
         error_old = error
         if max_steps >= 0 and taken >= max_steps and t < t_end - 1e-15:
             return -1.0

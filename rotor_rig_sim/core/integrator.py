@@ -75,6 +75,29 @@ def _sample_at_step(out: np.ndarray, state: np.ndarray, t0: float, sample_dt: fl
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _retry_step(h: float, error: float, finite: bool, alpha: float) -> float:
+    """The step to try again after a rejected one (error norm `error` > 1, or a non-finite
+    state), for an explicit pair whose controller exponent is `alpha`."""
+    if not finite and h <= MIN_STEP_S:
+        raise FloatingPointError("non-finite state at the minimum step size")
+    if finite:
+        return max(MIN_STEP_S, h * max(0.1, 0.9 * error ** -alpha))
+    return max(MIN_STEP_S, 0.1 * h)
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _pi_factor(error: float, error_old: float, rejected: bool, alpha: float) -> float:
+    """Growth of the next step after an accepted one (PI control: err^(−α) · err_old^β).
+
+    Where the step is limited by stability (a stiff mode at the edge of the explicit
+    method's region), the error oscillates from step to step; the integral term damps that,
+    and about a third of all steps were rejections without it. No growth after a rejection.
+    """
+    factor = min(5.0, max(0.2, 0.9 * error ** -alpha * error_old ** PI_BETA))
+    return min(factor, 1.0) if rejected else factor
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples: int,
                       p: np.ndarray, h: float, tolerance: float, max_step: float,
                       out: np.ndarray, stats: np.ndarray, max_steps: int = -1) -> float:
@@ -140,12 +163,7 @@ def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples:
                 break
             stats[STAT_REJECTED] += 1
             rejected = True
-            if not finite and h <= MIN_STEP_S:
-                raise FloatingPointError("non-finite state at the minimum step size")
-            if finite:
-                h = max(MIN_STEP_S, h * max(0.1, 0.9 * error ** -PI_ALPHA))
-            else:
-                h = max(MIN_STEP_S, 0.1 * h)
+            h = _retry_step(h, error, finite, PI_ALPHA)
         # Dense output for the samples inside (t, t + h].
         t_new = t + h
         while next_sample < n_samples and t0 + next_sample * sample_dt <= t_new + 1e-15:
@@ -164,14 +182,8 @@ def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples:
             k1[i] = k7[i]
         stats[STAT_STEPS] += 1
         taken += 1
-        # PI control: where the step is limited by stability (a stiff mode at the edge of
-        # the explicit method's region), the error oscillates from step to step; the
-        # integral term damps that, and about a third of all steps were rejections without it.
         error = max(error, 1e-4)
-        factor = min(5.0, max(0.2, 0.9 * error ** -PI_ALPHA * error_old ** PI_BETA))
-        if rejected:
-            factor = min(factor, 1.0)
-        h = h * factor
+        h = h * _pi_factor(error, error_old, rejected, PI_ALPHA)
         error_old = error
         if max_steps >= 0 and taken >= max_steps and t < t_end - 1e-15:
             return -1.0
