@@ -16,8 +16,8 @@ import numpy as np
 from numba import njit
 
 from rotor_rig_sim.core.integrator import (MIN_STEP_S, PI_BETA, STAT_FORCED, STAT_REJECTED,
-                                           STAT_STEPS, _error_norm, _pi_factor, _retry_step,
-                                           _sample_at_step)
+                                           STAT_STEPS, _error_norm, _hermite_samples, _pi_factor,
+                                           _retry_step, _sample_at_step)
 from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, rhs, speed_at
 
 # Bogacki & Shampine (1989): c = (0, 1/2, 3/4, 1); b = (2/9, 1/3, 4/9); the error weights are
@@ -31,27 +31,6 @@ BS_ALPHA = 1.0 / 3.0 - 0.75 * PI_BETA   # PI control for a local error of order 
 # 2000 r/min, bar tightened). Where BS3 is chosen, steps are bound by stability, so this
 # costs little (5 % more steps at paper_rig's 1400 rad/s).
 BS_TOLERANCE_SCALE = 0.5
-
-
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
-def _hermite_samples(out: np.ndarray, state: np.ndarray, y1: np.ndarray, f0: np.ndarray,
-                     f1: np.ndarray, t: float, h: float, t0: float, sample_dt: float,
-                     n_samples: int, next_sample: int) -> int:
-    """Cubic Hermite samples for the slots inside (t, t + h]; the next slot."""
-    t_new = t + h
-    n = N_STATE
-    while next_sample < n_samples and t0 + next_sample * sample_dt <= t_new + 1e-15:
-        s = (t0 + next_sample * sample_dt - t) / h
-        s2 = s * s
-        s3 = s2 * s
-        h00 = 2.0 * s3 - 3.0 * s2 + 1.0
-        h10 = s3 - 2.0 * s2 + s
-        h01 = -2.0 * s3 + 3.0 * s2
-        h11 = s3 - s2
-        for i in range(n):
-            out[next_sample, i] = h00 * state[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i]
-        next_sample += 1
-    return next_sample
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})

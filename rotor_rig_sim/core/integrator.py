@@ -75,6 +75,27 @@ def _sample_at_step(out: np.ndarray, state: np.ndarray, t0: float, sample_dt: fl
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _hermite_samples(out: np.ndarray, state: np.ndarray, y1: np.ndarray, f0: np.ndarray,
+                     f1: np.ndarray, t: float, h: float, t0: float, sample_dt: float,
+                     n_samples: int, next_sample: int) -> int:
+    """Cubic Hermite samples for the slots inside (t, t + h]; the next slot."""
+    t_new = t + h
+    n = N_STATE
+    while next_sample < n_samples and t0 + next_sample * sample_dt <= t_new + 1e-15:
+        s = (t0 + next_sample * sample_dt - t) / h
+        s2 = s * s
+        s3 = s2 * s
+        h00 = 2.0 * s3 - 3.0 * s2 + 1.0
+        h10 = s3 - 2.0 * s2 + s
+        h01 = -2.0 * s3 + 3.0 * s2
+        h11 = s3 - s2
+        for i in range(n):
+            out[next_sample, i] = h00 * state[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i]
+        next_sample += 1
+    return next_sample
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _retry_step(h: float, error: float, finite: bool, alpha: float) -> float:
     """The step to try again after a rejected one (error norm `error` > 1, or a non-finite
     state), for an explicit pair whose controller exponent is `alpha`."""
@@ -384,17 +405,8 @@ def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_sa
             h = max(MIN_STEP_S, h * (max(0.1, 0.9 * error ** (-1.0 / 3.0)) if finite else 0.1))
         t_new = t + h
         rhs(t_new, y1, p, f1)
-        while next_sample < n_samples and t0 + next_sample * sample_dt <= t_new + 1e-15:
-            s = (t0 + next_sample * sample_dt - t) / h
-            s2 = s * s
-            s3 = s2 * s
-            h00 = 2.0 * s3 - 3.0 * s2 + 1.0
-            h10 = s3 - 2.0 * s2 + s
-            h01 = -2.0 * s3 + 3.0 * s2
-            h11 = s3 - s2
-            for i in range(n):
-                out[next_sample, i] = h00 * state[i] + h10 * h * f0[i] + h01 * y1[i] + h11 * h * f1[i]
-            next_sample += 1
+        next_sample = _hermite_samples(out, state, y1, f0, f1, t, h, t0, sample_dt, n_samples,
+                                       next_sample)
         t = t_new
         for i in range(n):
             state[i] = y1[i]
