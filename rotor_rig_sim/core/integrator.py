@@ -98,7 +98,7 @@ def _hermite_samples(out: np.ndarray, state: np.ndarray, y1: np.ndarray, f0: np.
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
 def _retry_step(h: float, error: float, finite: bool, alpha: float) -> float:
     """The step to try again after a rejected one (error norm `error` > 1, or a non-finite
-    state), for an explicit pair whose controller exponent is `alpha`."""
+    state), for a pair whose controller exponent is `alpha`."""
     if not finite and h <= MIN_STEP_S:
         raise FloatingPointError("non-finite state at the minimum step size")
     if finite:
@@ -400,9 +400,7 @@ def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_sa
                     stats[STAT_FORCED] += 1
                 break
             stats[STAT_REJECTED] += 1
-            if not finite and h <= MIN_STEP_S:
-                raise FloatingPointError("non-finite state at the minimum step size")
-            h = max(MIN_STEP_S, h * (max(0.1, 0.9 * error ** (-1.0 / 3.0)) if finite else 0.1))
+            h = _retry_step(h, error, finite, 1.0 / 3.0)
         t_new = t + h
         rhs(t_new, y1, p, f1)
         next_sample = _hermite_samples(out, state, y1, f0, f1, t, h, t0, sample_dt, n_samples,

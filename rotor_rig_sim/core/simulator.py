@@ -33,8 +33,8 @@ INTEGRATORS = (integrate_samples, integrate_samples_stiff, integrate_samples_bs3
 STEP_COST = (1.0, 2.4, 0.5)
 # Every this many blocks — and at once when a block costs 4× the one after the last
 # decision — the other integrators try the block in turn, each on a budget of 80 % of the
-# current one's cost; the first to finish within it takes over. Decisions use step counts only, so runs
-# stay deterministic.
+# current one's cost; the first to finish within it takes over. Decisions use step counts
+# only, so runs stay deterministic.
 PROBE_EVERY_BLOCKS = 25
 PROBE_MIN_STEPS = 40
 PROBE_COST_JUMP = 4.0
