@@ -22,6 +22,7 @@ import math
 
 import numpy as np
 from numba import njit
+from scipy.fft import prev_fast_len
 
 from rotor_diagnostics.core.numeric import median
 
@@ -260,7 +261,8 @@ def time_spectra(x_um: np.ndarray, y_um: np.ndarray, sample_period_s: float,
                  max_points: int = 4096) -> list[FullSpectrum]:
     """`time_spectrum` of every row of x_um, y_um (planes × samples), in one FFT call."""
     factor = max(1, int(np.ceil(x_um.shape[1] / max_points)))
-    x, y = decimate_mean(x_um, factor), decimate_mean(y_um, factor)
+    keep = factor * prev_fast_len(max(x_um.shape[1] // factor, 1))
+    x, y = decimate_mean(x_um[:, -keep:], factor), decimate_mean(y_um[:, -keep:], factor)
     gain = _boxcar_gain(x.shape[1], float(sample_period_s), factor) if factor > 1 else None
     return full_spectra(x, y, sample_period_s * factor, HZ, gain)
 

@@ -121,12 +121,12 @@ def test_spectrum_caches_keep_a_few_lengths():
     spectrum._hann.cache_clear()
     spectrum._shifted_frequencies.cache_clear()
     spectrum._boxcar_gain.cache_clear()
-    for n in range(3000, 3040):  # the lengths a speed change walks through
+    for n in range(2000, 4000, 50):  # the lengths a speed change walks through
         time_spectrum(T[:n], T[:n], 1.0 / FS)
         time_spectrum(T[:n], T[:n], 1.0 / FS, max_points=1000)   # decimated: boxcar gain
     assert spectrum._hann.cache_info().currsize == spectrum.SPECTRUM_CACHE_LENGTHS
     assert spectrum._shifted_frequencies.cache_info().currsize == spectrum.SPECTRUM_CACHE_LENGTHS
     assert spectrum._boxcar_gain.cache_info().currsize == spectrum.SPECTRUM_CACHE_LENGTHS
     hits = spectrum._hann.cache_info().hits
-    time_spectrum(T[:3039], T[:3039], 1.0 / FS)
+    time_spectrum(T[:3950], T[:3950], 1.0 / FS)
     assert spectrum._hann.cache_info().hits == hits + 1
