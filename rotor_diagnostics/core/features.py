@@ -35,6 +35,9 @@ from rotor_diagnostics.core.spectrum import ORDER, FullSpectrum, full_spectra, t
 
 FRACTIONAL_ORDERS: tuple[float, ...] = (1.0 / 3.0, 0.5, 2.0 / 3.0, 1.5, 2.5)
 HARMONIC_ORDERS: tuple[int, ...] = (1, 2, 3)
+#: The order-spectrum bins `plane_features` reads: ±m of every harmonic, then of every fraction.
+_ORDERS_READ = np.array([sign * m for m in HARMONIC_ORDERS + FRACTIONAL_ORDERS for sign in (1.0, -1.0)])
+_FRACTIONS = np.array(FRACTIONAL_ORDERS)
 
 
 @dataclass(frozen=True)
@@ -276,8 +279,11 @@ def _lag_deg(coefficient: complex) -> float:
 
 def harmonic_from_spectrum(spec: FullSpectrum, order: int) -> Harmonic:
     """1X/2X/… from the exact bins of an order spectrum (see module docstring)."""
-    cp = spec.coefficient(float(order))
-    cm = spec.coefficient(-float(order))
+    return _harmonic(order, spec.coefficient(float(order)), spec.coefficient(-float(order)))
+
+
+def _harmonic(order: int, cp: complex, cm: complex) -> Harmonic:
+    """A Harmonic from the forward (+order) and reverse (−order) coefficients."""
     x = 0.5 * (cp + cm.conjugate())
     y = (cp - cm.conjugate()) / 2j
     return Harmonic(order=order, forward_um=abs(cp), forward_phase_deg=_deg(cp),
@@ -285,15 +291,18 @@ def harmonic_from_spectrum(spec: FullSpectrum, order: int) -> Harmonic:
                     x_um=2.0 * abs(x), x_lag_deg=_lag_deg(x), y_um=2.0 * abs(y), y_lag_deg=_lag_deg(y))
 
 
-def _line(spec: FullSpectrum, low: float, high: float, f1x_hz: float, to_hz: float) -> SpectralLine | None:
-    if high <= low:
+def _spectral_line(found: list[float], f1x_hz: float, to_hz: float) -> SpectralLine | None:
+    """A SpectralLine from a row of `FullSpectrum.lines` (None for a row of NaN)."""
+    if math.isnan(found[0]):
         return None
-    found = spec.line(low, high)
-    if found is None:
-        return None
-    frequency_hz = found.frequency * to_hz
+    frequency_hz = found[0] * to_hz
     return SpectralLine(frequency_hz=frequency_hz, ratio_to_1x=frequency_hz / f1x_hz,
-                        amplitude_um=found.amplitude_um)
+                        amplitude_um=found[1])
+
+
+def _band(low: float, high: float) -> tuple[float, float]:
+    """A search band for `FullSpectrum.lines`; an empty one (high ≤ low) finds nothing."""
+    return (low, high) if high > low else (math.nan, math.nan)
 
 
 def plane_spectra(x_time_um: np.ndarray, y_time_um: np.ndarray, sample_period_s: float,
@@ -327,33 +336,34 @@ def plane_features(station: str, x_time_um: np.ndarray, y_time_um: np.ndarray,
     spec_o, spec_t = spectra or plane_spectra(x_time_um[None], y_time_um[None], sample_period_s,
                                               tracked_x_um[None], tracked_y_um[None], tracked,
                                               settings)[0]
-    harmonics = tuple(harmonic_from_spectrum(spec_o, m) for m in HARMONIC_ORDERS)
-    fractional = []
-    for m in FRACTIONAL_ORDERS:
-        near = spec_o.line_near(m, search_bins=1)
-        fractional.append(FractionalLine(order=m, forward_um=abs(spec_o.coefficient(m)),
-                                         reverse_um=abs(spec_o.coefficient(-m)),
-                                         peak_order=near.frequency, peak_um=near.amplitude_um))
+    coefficients = spec_o.coefficients_at(_ORDERS_READ).tolist()
+    harmonics = tuple(_harmonic(m, coefficients[2 * i], coefficients[2 * i + 1])
+                      for i, m in enumerate(HARMONIC_ORDERS))
+    near = spec_o.lines_near(_FRACTIONS, search_bins=1).tolist()
+    first = 2 * len(HARMONIC_ORDERS)
+    fractional = [FractionalLine(order=m, forward_um=abs(coefficients[first + 2 * i]),
+                                 reverse_um=abs(coefficients[first + 2 * i + 1]),
+                                 peak_order=near[i][0], peak_um=near[i][1])
+                  for i, m in enumerate(FRACTIONAL_ORDERS)]
     g = settings.guard_bins
     lo, hi = settings.subsync_band
     res_t, res_o = spec_t.resolution, spec_o.resolution
-    subsync_hz = _line(spec_t, max(lo * f1x, g * res_t), min(hi * f1x, f1x - g * res_t), f1x, 1.0)
-    subsync_order = _line(spec_o, max(lo, g * res_o), min(hi, 1.0 - g * res_o), f1x, f1x)
     top = float(spec_t.frequency[-1])
-    forward_peak = _line(spec_t, g * res_t, top, f1x, 1.0)
-    reverse_peak = _line(spec_t, -top, -g * res_t, f1x, 1.0)
+    in_hz = spec_t.lines(np.array([_band(max(lo * f1x, g * res_t), min(hi * f1x, f1x - g * res_t)),
+                                   _band(g * res_t, top), _band(-top, -g * res_t)])).tolist()
+    in_orders = spec_o.lines(np.array([_band(max(lo, g * res_o), min(hi, 1.0 - g * res_o))])).tolist()
+    subsync_hz, forward_peak, reverse_peak = (_spectral_line(found, f1x, 1.0) for found in in_hz)
+    subsync_order = _spectral_line(in_orders[0], f1x, f1x)
     one, two = harmonics[0], harmonics[1]
     # Energy of the lines only (bins ≥ line_snr × the order spectrum's noise floor): probe
     # noise is as much reverse as forward and would otherwise read as reverse whirl.
-    away = (np.abs(spec_o.frequency) >= g * res_o) & \
-        (spec_o.amplitude_um >= settings.line_snr * spec_o.noise_floor_um())
-    total = spec_o.energy(away)
-    reverse_fraction = spec_o.energy(away & (spec_o.frequency < 0.0)) / total if total > 0.0 else 0.0
+    reverse_fraction = spec_o.line_energy_fraction(g * res_o, settings.line_snr * spec_o.noise_floor_um())
     flat, flat_dir = flattening(tracked_x_um, tracked_y_um)
-    near = None
+    near_clearance = None
     if settings.rub_clearance_um is not None:
         radius = np.hypot(x_time_um, y_time_um)
-        near = float(np.mean(radius >= (1.0 - settings.near_clearance_margin) * settings.rub_clearance_um))
+        near_clearance = float(np.mean(radius >= (1.0 - settings.near_clearance_margin) *
+                                       settings.rub_clearance_um))
     pk_x, pk_y = float(np.ptp(x_time_um)), float(np.ptp(y_time_um))
     dots = keyphasor_dots(tracked_x_um[::s_per_rev], tracked_y_um[::s_per_rev], max(pk_x, pk_y),
                           settings.dot_tolerance, settings.max_dot_positions)
@@ -367,7 +377,7 @@ def plane_features(station: str, x_time_um: np.ndarray, y_time_um: np.ndarray,
         reverse_forward_2x=_ratio(two.reverse_um, two.forward_um),
         reverse_energy_fraction=float(reverse_fraction),
         orbit=OrbitShape(flattening=flat, flattening_direction_deg=flat_dir,
-                         near_clearance_fraction=near, keyphasor_dots=dots),
+                         near_clearance_fraction=near_clearance, keyphasor_dots=dots),
         noise_floor_um=spec_t.noise_floor_um(), spectrum_hz=spec_t, spectrum_order=spec_o)
 
 

@@ -17,15 +17,23 @@ def flattening(x_um: np.ndarray, y_um: np.ndarray, directions: int = 8) -> tuple
 
     Directions in which the orbit has (almost) no extent, e.g. across a line orbit, are skipped.
     """
+    return _flattening(x_um, y_um, directions)
+
+
+@njit(cache=True)
+def _flattening(x: np.ndarray, y: np.ndarray, directions: int) -> tuple[float, float]:
     angles = np.pi * np.arange(directions) / directions
-    ptp, rms = _projections(x_um, y_um, np.cos(angles), np.sin(angles))
-    usable = rms > 1e-6 * rms.max() if rms.max() > 0.0 else np.zeros_like(rms, dtype=bool)
-    if not usable.any():
+    ptp, rms = _projections(x, y, np.cos(angles), np.sin(angles))
+    largest = rms.max()
+    best, crest = -1, np.inf
+    for k in range(directions):
+        if largest > 0.0 and rms[k] > 1e-6 * largest:
+            ratio = ptp[k] / (2.0 * np.sqrt(2.0) * rms[k])
+            if ratio < crest:
+                best, crest = k, ratio
+    if best < 0:
         return 0.0, 0.0
-    crest = np.full(directions, np.inf)
-    crest[usable] = ptp[usable] / (2.0 * np.sqrt(2.0) * rms[usable])
-    i = int(np.argmin(crest))
-    return float(1.0 - crest[i]), float(np.degrees(angles[i]))
+    return 1.0 - crest, np.degrees(angles[best])
 
 
 @njit(cache=True, fastmath={"reassoc", "contract"})

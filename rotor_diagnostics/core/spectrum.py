@@ -70,21 +70,16 @@ class FullSpectrum:
         return amplitude
 
     def index(self, frequency: float) -> int:
-        """Index of the bin nearest `frequency`.
-
-        The bins are uniform, so the sorted position is arithmetic (features look up a
-        score of bins per window; a search call costs more than the rest).
-        """
-        f = self.frequency
-        position = (frequency - float(f[0])) / self.resolution
-        i = math.ceil(position) if math.isfinite(position) else int(np.searchsorted(f, frequency))
-        i = min(max(i, 1), f.shape[0] - 1)
-        upper, lower = float(f[i]), float(f[i - 1])
-        return i if abs(upper - frequency) <= abs(lower - frequency) else i - 1
+        """Index of the bin nearest `frequency` (the bins are uniform: arithmetic, no search)."""
+        return _nearest_bin(self.frequency, self.resolution, frequency)
 
     def coefficient(self, frequency: float) -> complex:
         """Complex coefficient of the bin nearest `frequency` (exact for on-bin lines)."""
         return complex(self.coefficients[self.index(frequency)])
+
+    def coefficients_at(self, frequencies: np.ndarray) -> np.ndarray:
+        """`coefficient` of every frequency, in one compiled call."""
+        return _coefficients_at(self.frequency, self.coefficients, self.resolution, frequencies)
 
     @cached_property
     def _noise_floor_um(self) -> float:
@@ -97,58 +92,141 @@ class FullSpectrum:
     @cached_property
     def _peaks(self) -> np.ndarray:
         """Indices of the local maxima of the amplitude (every `line` search reads them)."""
-        amp = self.amplitude_um
-        inner = (amp[1:-1] >= amp[:-2]) & (amp[1:-1] >= amp[2:]) & (amp[1:-1] > 0.0)
-        return np.flatnonzero(inner) + 1
+        return _local_maxima(self.amplitude_um)
 
     def line(self, low: float, high: float) -> Line | None:
         """Strongest local maximum with frequency in [low, high], refined; None if none."""
-        peaks = self._peaks
-        f = self.frequency[peaks]
-        candidates = peaks[np.searchsorted(f, low, "left"):np.searchsorted(f, high, "right")]
-        if candidates.size == 0:
-            return None
-        return self._refine(int(candidates[np.argmax(self.amplitude_um[candidates])]))
+        found = self.lines(np.array([[low, high]]))[0]
+        return None if math.isnan(found[0]) else Line(*found.tolist())
+
+    def lines(self, bands: np.ndarray) -> np.ndarray:
+        """`line` of every (low, high) row of `bands`, in one compiled call: rows of
+        (frequency, amplitude_um, peak_bin_um), NaN where a band holds no local maximum."""
+        return _strongest_lines(self.frequency, self.amplitude_um, self.resolution, self._peaks,
+                                np.asarray(bands, dtype=np.float64))
 
     def line_near(self, frequency: float, search_bins: int = 1) -> Line:
         """The highest bin within ±`search_bins` of `frequency`, refined."""
-        centre = self.index(frequency)
-        lo = max(centre - search_bins, 0)
-        hi = min(centre + search_bins, self.frequency.shape[0] - 1)
-        k = lo + int(np.argmax(self.amplitude_um[lo:hi + 1]))
-        return self._refine(k)
+        return Line(*self.lines_near(np.array([frequency]), search_bins)[0].tolist())
 
-    def _refine(self, k: int) -> Line:
-        """Hann-window interpolation: Grandke's ratio for frequency, main-lobe energy for amplitude."""
-        amp = self.amplitude_um
-        n = amp.shape[0]
-        lobe = amp[max(k - 2, 0):min(k + 3, n)].tolist()     # the main lobe, k at min(k, 2)
-        centre = min(k, 2)
-        left = lobe[centre - 1] if k > 0 else 0.0
-        right = lobe[centre + 1] if k < n - 1 else 0.0
-        peak = lobe[centre]
-        delta = 0.0
-        if peak > 0.0:
-            alpha = max(left, right) / peak
-            delta = min(max((2.0 * alpha - 1.0) / (alpha + 1.0), 0.0), 1.0)
-            if left > right:
-                delta = -delta
-        energy = 0.0
-        for value in lobe:
-            energy += value ** 2
-        return Line(frequency=float(self.frequency[k] + delta * self.resolution),
-                    amplitude_um=math.sqrt(energy / _HANN_ENBW_BINS),
-                    peak_bin_um=peak)
+    def lines_near(self, frequencies: np.ndarray, search_bins: int = 1) -> np.ndarray:
+        """`line_near` of every frequency, in one compiled call (rows as in `lines`)."""
+        return _lines_near(self.frequency, self.amplitude_um, self.resolution,
+                           np.asarray(frequencies, dtype=np.float64), search_bins)
 
-    def energy(self, mask: np.ndarray) -> float:
-        """Sum of |c|² over the bins in `mask` (µm², for ratios: the window's ENBW cancels)."""
-        c = self.coefficients[mask]
-        return float(np.sum(c.real ** 2 + c.imag ** 2))
+    def line_energy_fraction(self, guard: float, min_amplitude_um: float) -> float:
+        """Share of the reverse bins (frequency < 0) in the energy Σ|c|² of the bins that are
+        at least `guard` from DC and at least `min_amplitude_um` high; 0 with no such bin."""
+        return _reverse_energy_fraction(self.frequency, self.coefficients, self.amplitude_um,
+                                        guard, min_amplitude_um)
 
     def trimmed(self, max_abs_frequency: float) -> FullSpectrum:
         """Only the bins with |frequency| ≤ `max_abs_frequency`."""
         keep = np.abs(self.frequency) <= max_abs_frequency
         return FullSpectrum(self.frequency[keep], self.coefficients[keep], self.resolution, self.unit)
+
+
+@njit(cache=True)
+def _nearest_bin(frequency: np.ndarray, resolution: float, f: float) -> int:
+    """Index of the uniform bin nearest f (the upper one on a tie); the end bins beyond the
+    range, the top one for NaN."""
+    n = frequency.shape[0]
+    position = (f - frequency[0]) / resolution
+    if math.isfinite(position):
+        i = math.ceil(position)
+    else:
+        i = 0 if position < 0.0 else n
+    i = min(max(i, 1), n - 1)
+    return i if abs(frequency[i] - f) <= abs(frequency[i - 1] - f) else i - 1
+
+
+@njit(cache=True)
+def _refined(frequency: np.ndarray, amplitude: np.ndarray, resolution: float,
+             k: int) -> tuple[float, float, float]:
+    """Bin k refined by Hann-window interpolation: Grandke's ratio for the frequency, the
+    main lobe's energy (bins k−2 … k+2) for the amplitude; and the bin's own amplitude."""
+    n = amplitude.shape[0]
+    peak = amplitude[k]
+    left = amplitude[k - 1] if k > 0 else 0.0
+    right = amplitude[k + 1] if k < n - 1 else 0.0
+    delta = 0.0
+    if peak > 0.0:
+        alpha = max(left, right) / peak
+        delta = min(max((2.0 * alpha - 1.0) / (alpha + 1.0), 0.0), 1.0)
+        if left > right:
+            delta = -delta
+    energy = 0.0
+    for i in range(max(k - 2, 0), min(k + 3, n)):
+        energy += amplitude[i] ** 2
+    return frequency[k] + delta * resolution, math.sqrt(energy / _HANN_ENBW_BINS), peak
+
+
+@njit(cache=True)
+def _local_maxima(amplitude: np.ndarray) -> np.ndarray:
+    """Indices of the inner bins at least as high as both neighbours (and above 0)."""
+    out = np.empty(amplitude.shape[0], dtype=np.int64)
+    count = 0
+    for i in range(1, amplitude.shape[0] - 1):
+        a = amplitude[i]
+        if a >= amplitude[i - 1] and a >= amplitude[i + 1] and a > 0.0:
+            out[count] = i
+            count += 1
+    return out[:count].copy()
+
+
+@njit(cache=True)
+def _strongest_lines(frequency: np.ndarray, amplitude: np.ndarray, resolution: float,
+                     peaks: np.ndarray, bands: np.ndarray) -> np.ndarray:
+    """For each band (low, high), the highest local maximum in it (the first on a tie),
+    refined; a row of NaN when there is none."""
+    out = np.full((bands.shape[0], 3), np.nan)
+    for b in range(bands.shape[0]):
+        best = -1
+        for k in peaks:
+            if bands[b, 0] <= frequency[k] <= bands[b, 1] and (best < 0 or amplitude[k] > amplitude[best]):
+                best = k
+        if best >= 0:
+            out[b, 0], out[b, 1], out[b, 2] = _refined(frequency, amplitude, resolution, best)
+    return out
+
+
+@njit(cache=True)
+def _lines_near(frequency: np.ndarray, amplitude: np.ndarray, resolution: float,
+                wanted: np.ndarray, search_bins: int) -> np.ndarray:
+    """For each wanted frequency, the highest bin within ±search_bins of its nearest bin
+    (the first on a tie), refined."""
+    out = np.empty((wanted.shape[0], 3))
+    last = frequency.shape[0] - 1
+    for w in range(wanted.shape[0]):
+        centre = _nearest_bin(frequency, resolution, wanted[w])
+        best = max(centre - search_bins, 0)
+        for k in range(best + 1, min(centre + search_bins, last) + 1):
+            if amplitude[k] > amplitude[best]:
+                best = k
+        out[w, 0], out[w, 1], out[w, 2] = _refined(frequency, amplitude, resolution, best)
+    return out
+
+
+@njit(cache=True)
+def _coefficients_at(frequency: np.ndarray, coefficients: np.ndarray, resolution: float,
+                     wanted: np.ndarray) -> np.ndarray:
+    out = np.empty(wanted.shape[0], dtype=np.complex128)
+    for w in range(wanted.shape[0]):
+        out[w] = coefficients[_nearest_bin(frequency, resolution, wanted[w])]
+    return out
+
+
+@njit(cache=True)
+def _reverse_energy_fraction(frequency: np.ndarray, coefficients: np.ndarray, amplitude: np.ndarray,
+                             guard: float, min_amplitude: float) -> float:
+    total = reverse = 0.0
+    for i in range(frequency.shape[0]):
+        if abs(frequency[i]) >= guard and amplitude[i] >= min_amplitude:
+            energy = coefficients[i].real ** 2 + coefficients[i].imag ** 2
+            total += energy
+            if frequency[i] < 0.0:
+                reverse += energy
+    return reverse / total if total > 0.0 else 0.0
 
 
 #: Lengths the window and frequency caches keep. At a steady speed the pipeline asks for two
@@ -252,7 +330,10 @@ def time_spectrum(x_um: np.ndarray, y_um: np.ndarray, sample_period_s: float,
     Decimation by boxcar averaging keeps the FFT a few thousand points whatever the record
     length; its sinc attenuation is divided out, so amplitudes stay exact below the new
     Nyquist frequency. Aliasing of content above it is not filtered (the probes' content of
-    interest lies far below).
+    interest lies far below). The oldest samples that keep the length from being a product
+    of small primes are dropped (`scipy.fft.prev_fast_len`: at most 2.5 %, 0.5 % on average,
+    of 500–4096 points), since a length with a large prime factor (3556 = 4·7·127) costs the
+    FFT three to six times more.
     """
     return time_spectra(x_um[None], y_um[None], sample_period_s, max_points)[0]
 

@@ -130,3 +130,49 @@ def test_spectrum_caches_keep_a_few_lengths():
     hits = spectrum._hann.cache_info().hits
     time_spectrum(T[:3950], T[:3950], 1.0 / FS)
     assert spectrum._hann.cache_info().hits == hits + 1
+
+
+def _largest_prime_factor(n: int) -> int:
+    factor, largest = 2, 1
+    while n > 1:
+        while n % factor == 0:
+            n, largest = n // factor, factor
+        factor += 1
+    return largest
+
+
+def test_a_record_of_awkward_length_is_read_over_a_smooth_length():
+    """3556 = 4·7·127 samples: the FFT runs over the newest ≥ 97.5 % of them, a length of
+    small prime factors, and still reads the line exactly."""
+    z = 12.0 * np.exp(1j * 2 * np.pi * 87.0 * T[:3556])
+    s = spectrum_of(z)
+    n = s.frequency.shape[0]
+    assert 0.975 * 3556 <= n <= 3556
+    assert _largest_prime_factor(n) <= 11
+    assert s.line(10.0, 500.0).amplitude_um == pytest.approx(12.0, rel=0.002)
+    assert s.line(10.0, 500.0).frequency == pytest.approx(87.0, abs=0.2 * s.resolution)
+
+
+def test_batched_reads_match_the_lines_put_in():
+    """`lines`, `lines_near` and `coefficients_at` read several lines in one call: each band
+    finds its own line, an empty band finds none, and an on-bin circle's coefficient is its
+    radius and phase at the first sample."""
+    n = 4096
+    t = np.arange(n) / FS
+    df = FS / n
+    f_fwd, f_rev, f_off = 100 * df, 40 * df, 250.3 * df
+    z = (8.0 * np.exp(1j * (2 * np.pi * f_fwd * t + 0.7)) + 3.0 * np.exp(-1j * 2 * np.pi * f_rev * t)
+         + 5.0 * np.exp(1j * 2 * np.pi * f_off * t))
+    s = full_spectrum(z.real, z.imag, 1.0 / FS, "Hz")
+    found = s.lines(np.array([[50 * df, 150 * df], [-60 * df, -20 * df], [200 * df, 300 * df],
+                              [np.nan, np.nan]]))
+    assert found[:3, 0] == pytest.approx([f_fwd, -f_rev, f_off], abs=0.02 * df)
+    assert found[:3, 1] == pytest.approx([8.0, 3.0, 5.0], rel=0.002)
+    assert np.isnan(found[3]).all()
+    near = s.lines_near(np.array([f_fwd + 0.9 * df, -f_rev]))
+    assert near[:, 1] == pytest.approx([8.0, 3.0], rel=0.002)
+    c = s.coefficients_at(np.array([f_fwd, -f_rev, 0.0]))
+    assert abs(c[0]) == pytest.approx(8.0, rel=1e-6)          # the off-bin line leaks 5e-8
+    assert np.angle(c[0]) == pytest.approx(0.7, abs=1e-6)
+    assert abs(c[1]) == pytest.approx(3.0, rel=1e-6)
+    assert abs(c[2]) < 1e-9
