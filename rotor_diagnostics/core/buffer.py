@@ -398,14 +398,22 @@ def _bits(values: np.ndarray) -> np.ndarray:
 
 @njit(cache=True)
 def _fingerprint(a: np.ndarray, b: np.ndarray) -> int:
-    """FNV-1a over the 64-bit words of a then b: a hash of the samples without the bytes
-    copies and the SipHash of `hash(d.tobytes())`, which cost more than the rest of push."""
-    h = np.uint64(14695981039346656037)
+    """FNV-1a over the 64-bit words of a then b, in four interleaved lanes combined at the
+    end: a hash of the samples without the bytes copies and the SipHash of
+    `hash(d.tobytes())`, and without one multiply chain as long as the block (independent
+    chains keep the multiplier busy)."""
     prime = np.uint64(1099511628211)
+    h0 = h1 = h2 = h3 = np.uint64(14695981039346656037)
     for words in (a, b):
-        for word in words:
-            h = (h ^ word) * prime
-    return h
+        whole = words.shape[0] - words.shape[0] % 4
+        for i in range(0, whole, 4):
+            h0 = (h0 ^ words[i]) * prime
+            h1 = (h1 ^ words[i + 1]) * prime
+            h2 = (h2 ^ words[i + 2]) * prime
+            h3 = (h3 ^ words[i + 3]) * prime
+        for i in range(whole, words.shape[0]):
+            h0 = (h0 ^ words[i]) * prime
+    return (((((h0 ^ h1) * prime) ^ h2) * prime) ^ h3) * prime
 
 
 def fill_nan(values: np.ndarray) -> np.ndarray:
