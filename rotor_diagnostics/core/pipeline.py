@@ -211,24 +211,23 @@ class DiagnosticsPipeline:
         i0 = max(int(np.searchsorted(win.time_s, bounds[0])) - 1, 0)
         i1 = min(int(np.searchsorted(win.time_s, bounds[-1])) + 1, win.n_samples)
         seg_t = win.time_s[i0:i1]
-        rows = sorted({r for st in s.analysed_stations for r in (2 * STATIONS.index(st),
-                                                                 2 * STATIONS.index(st) + 1)})
-        seg = np.vstack([fill_nan(win.displacement_um[r, i0:i1]) for r in rows])
+        health = self.health()
+        ok = [st for st in s.analysed_stations if health[st].ok]
+        # the x rows of the planes analysed, then their y rows: each set is a view below
+        rows = [2 * STATIONS.index(st) for st in ok] + [2 * STATIONS.index(st) + 1 for st in ok]
+        seg = np.vstack([fill_nan(win.displacement_um[r, i0:i1]) for r in rows]) if ok \
+            else np.empty((0, i1 - i0))
         seg = self.slow_roll.compensate(seg_t, seg, rows, bounds)
         tracked = order_track(seg_t, seg, bounds, s.samples_per_rev, w)
         if tracked is None:
             return None
         self._window_s = tracked.duration_s
-        health = self.health()
-        ok = [st for st in s.analysed_stations if health[st].ok]
-        ix = [rows.index(2 * STATIONS.index(st)) for st in ok]
-        iy = [rows.index(2 * STATIONS.index(st) + 1) for st in ok]
-        signals = tracked.signals_um
-        spectra = plane_spectra(seg[ix], seg[iy], dt, signals[ix], signals[iy], tracked,
-                                self._features) if ok else []
-        planes = {st: plane_features(st, seg[i], seg[j], dt, signals[i], signals[j], tracked,
-                                     self._features, spectrum)
-                  for st, i, j, spectrum in zip(ok, ix, iy, spectra)}
+        n_ok = len(ok)
+        x, y = seg[:n_ok], seg[n_ok:]
+        tx, ty = tracked.signals_um[:n_ok], tracked.signals_um[n_ok:]
+        spectra = plane_spectra(x, y, dt, tx, ty, tracked, self._features) if ok else []
+        planes = {st: plane_features(st, x[i], y[i], dt, tx[i], ty[i], tracked, self._features, spectrum)
+                  for i, (st, spectrum) in enumerate(zip(ok, spectra))}
         speed = tracked.mean_speed_rpm
         station = self._monitored_station(planes)
         monitored = planes.get(station)
