@@ -29,6 +29,7 @@ from typing import Mapping
 
 import numpy as np
 
+from rotor_diagnostics.core.numeric import peak_to_peak
 from rotor_diagnostics.core.orbit import flattening, keyphasor_dots
 from rotor_diagnostics.core.order_tracking import OrderTracked
 from rotor_diagnostics.core.spectrum import ORDER, FullSpectrum, full_spectra, time_spectra
@@ -364,7 +365,7 @@ def plane_features(station: str, x_time_um: np.ndarray, y_time_um: np.ndarray,
         radius = np.hypot(x_time_um, y_time_um)
         near_clearance = float(np.mean(radius >= (1.0 - settings.near_clearance_margin) *
                                        settings.rub_clearance_um))
-    pk_x, pk_y = float(np.ptp(x_time_um)), float(np.ptp(y_time_um))
+    pk_x, pk_y = peak_to_peak(x_time_um), peak_to_peak(y_time_um)
     dots = keyphasor_dots(tracked_x_um[::s_per_rev], tracked_y_um[::s_per_rev], max(pk_x, pk_y),
                           settings.dot_tolerance, settings.max_dot_positions)
     return PlaneFeatures(

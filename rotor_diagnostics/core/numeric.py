@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+from numba import njit
 
 
 def median(values: np.ndarray) -> float:
@@ -18,3 +19,17 @@ def median(values: np.ndarray) -> float:
     if n % 2:
         return float(part[half])
     return float((part[:half].max() + part[half]) / 2.0)
+
+
+@njit(cache=True)
+def peak_to_peak(values: np.ndarray) -> float:
+    """np.ptp of a 1-D array (NaN if it holds one or is empty), in one pass instead of two
+    reductions."""
+    if values.shape[0] == 0:
+        return np.nan
+    lo = hi = values[0]
+    for v in values:
+        if v != v:
+            return np.nan
+        lo, hi = min(lo, v), max(hi, v)
+    return hi - lo

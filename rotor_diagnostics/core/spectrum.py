@@ -297,14 +297,18 @@ def _windowed(x: np.ndarray, y: np.ndarray, mean_x: np.ndarray, mean_y: np.ndarr
 
 @njit(cache=True)
 def _shifted(c: np.ndarray, scale: float | np.ndarray) -> np.ndarray:
-    """np.fft.fftshift of every row divided by `scale` (a number, or one per output bin)."""
+    """np.fft.fftshift of every row divided by `scale` (a number, or one per output bin).
+
+    Real and imaginary parts are divided apart: the same numbers as a complex-by-real
+    division, without its general complex quotient."""
     n = c.shape[1]
     half = n - n // 2
     scale = np.broadcast_to(np.asarray(scale, dtype=np.float64), (n,))
     out = np.empty_like(c)
     for r in range(c.shape[0]):
         for j in range(n):
-            out[r, j] = c[r, (j + half) % n] / scale[j]
+            v = c[r, j + half] if j < n - half else c[r, j + half - n]
+            out[r, j] = complex(v.real / scale[j], v.imag / scale[j])
     return out
 
 

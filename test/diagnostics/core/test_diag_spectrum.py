@@ -176,3 +176,10 @@ def test_batched_reads_match_the_lines_put_in():
     assert np.angle(c[0]) == pytest.approx(0.7, abs=1e-6)
     assert abs(c[1]) == pytest.approx(3.0, rel=1e-6)
     assert abs(c[2]) < 1e-9
+
+
+def test_peak_to_peak_is_the_range():
+    from rotor_diagnostics.core.numeric import peak_to_peak
+    assert peak_to_peak(np.array([3.0, -2.5, 7.25, 0.0])) == 9.75
+    assert np.isnan(peak_to_peak(np.array([1.0, np.nan, 2.0])))
+    assert np.isnan(peak_to_peak(np.empty(0)))
