@@ -251,6 +251,11 @@ class ProbeBuffer:
         return StreamCounters(**self._counts)
 
     @property
+    def time_resets(self) -> int:
+        """`counters.time_resets`, without building the counters (the pipeline asks per block)."""
+        return self._counts["time_resets"]
+
+    @property
     def span_s(self) -> float:
         """Duration covered by the buffered contiguous samples."""
         if self._data is None or self._end - self._start < 2:
@@ -359,17 +364,18 @@ def _hold_checks(x: np.ndarray, range_um: float) -> tuple[float, bool]:
 
 @njit(cache=True, fastmath={"reassoc", "contract"})
 def _nan_std(x: np.ndarray) -> float:
-    """Standard deviation of the non-NaN samples (NaN if all are NaN), two passes."""
+    """Standard deviation of the non-NaN samples (NaN if all are NaN), two passes; a NaN is
+    skipped by a select, not a branch, so the loops vectorise."""
     count, total = 0, 0.0
     for value in x:
-        if not np.isnan(value):
-            count, total = count + 1, total + value
+        good = value == value
+        count += good
+        total += value if good else 0.0
     if count == 0:
         return np.nan
     mean, acc = total / count, 0.0
     for value in x:
-        if not np.isnan(value):
-            acc += (value - mean) ** 2
+        acc += (value - mean) ** 2 if value == value else 0.0
     return np.sqrt(acc / count)
 
 

@@ -147,8 +147,8 @@ class DiagnosticsPipeline:
         now = self.buffer.latest_time_s
         if now is None:
             return None
-        if self.buffer.counters.time_resets != self._resets:
-            self._resets = self.buffer.counters.time_resets
+        if self.buffer.time_resets != self._resets:
+            self._resets = self.buffer.time_resets
             self._history.clear()
             self._baseline.clear()
             self.probe_faults.clear()
