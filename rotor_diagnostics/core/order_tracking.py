@@ -69,23 +69,29 @@ class OrderTracked:
 def resample_linear(time_s: np.ndarray, signals: np.ndarray, at_s: np.ndarray) -> np.ndarray:
     """Linear interpolation of every row of `signals` (m, N) at the times `at_s` (K,).
 
-    One index search is shared by all rows, so eight channels cost little more than one.
-    Times slightly outside `time_s` are extrapolated from the end segment.
+    One walk along `time_s` is shared by all rows, so eight channels cost little more than
+    one. Times slightly outside `time_s` are extrapolated from the end segment.
     """
-    n = time_s.shape[0]
-    idx = np.clip(np.searchsorted(time_s, at_s, side="right") - 1, 0, n - 2)
-    return _interpolate(time_s, signals, at_s, idx)
+    return _interpolate(time_s, signals, at_s)
 
 
 @njit(cache=True)
-def _interpolate(time_s: np.ndarray, signals: np.ndarray, at_s: np.ndarray, idx: np.ndarray) -> np.ndarray:
-    """Rows of `signals` at `at_s` on the segments starting at `idx`, without the (m, K)
-    temporaries of the same expression in numpy (same arithmetic, same values)."""
+def _interpolate(time_s: np.ndarray, signals: np.ndarray, at_s: np.ndarray) -> np.ndarray:
+    """Rows of `signals` at `at_s`, each on the segment [time_s[i], time_s[i+1]] that holds
+    it (the first or last segment outside). The segment is found by walking on from the
+    previous one: the grid times increase, so that is one pass over `time_s`, where a
+    binary search per time cost more than the interpolation itself."""
     out = np.empty((signals.shape[0], at_s.shape[0]))
+    last = time_s.shape[0] - 2
+    i = 0
     for k in range(at_s.shape[0]):
-        i = idx[k]
+        at = at_s[k]
+        while i < last and time_s[i + 1] <= at:
+            i += 1
+        while i > 0 and time_s[i] > at:
+            i -= 1
         t0 = time_s[i]
-        frac = (at_s[k] - t0) / (time_s[i + 1] - t0)
+        frac = (at - t0) / (time_s[i + 1] - t0)
         for r in range(signals.shape[0]):
             left = signals[r, i]
             out[r, k] = left + frac * (signals[r, i + 1] - left)

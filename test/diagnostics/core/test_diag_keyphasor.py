@@ -93,3 +93,20 @@ def test_a_missed_pulse_is_an_irregular_revolution():
     assert irregular_revolutions(missed) == 2
     ramp = np.cumsum(np.linspace(0.02, 0.018, 40))
     assert irregular_revolutions(ramp) == 0
+
+
+def test_resample_linear_is_linear_interpolation_and_end_extrapolation():
+    """Against np.interp inside the record and the end segments' lines outside; the grid
+    may come in any order."""
+    from rotor_diagnostics.core.order_tracking import resample_linear
+    rng = np.random.default_rng(3)
+    t = np.cumsum(rng.uniform(0.5, 1.5, 200))
+    signals = rng.normal(size=(3, 200))
+    inside = np.sort(rng.uniform(t[0], t[-1], 500))
+    at = np.concatenate([inside, [t[0] - 0.3, t[-1] + 0.4], inside[::-7]])
+    out = resample_linear(t, signals, at)
+    for row, x in zip(out, signals):
+        expected = np.interp(at, t, x)
+        expected[500] = x[0] + (at[500] - t[0]) * (x[1] - x[0]) / (t[1] - t[0])
+        expected[501] = x[-2] + (at[501] - t[-2]) * (x[-1] - x[-2]) / (t[-1] - t[-2])
+        assert row == pytest.approx(expected, rel=1e-12, abs=1e-12)
