@@ -97,6 +97,17 @@ def _fmt(value: Any) -> str:
     return str(value)
 
 
+def _nan_free_rows(d: np.ndarray, rows: list[int]) -> np.ndarray:
+    """Rows `rows` of d (channels × samples) with NaN samples interpolated: d itself, a view
+    of the buffer and no copy, when that is all of d and it holds no NaN (the usual case),
+    else a copy."""
+    if rows == list(range(d.shape[0])) and not np.isnan(np.sum(d)):
+        return d
+    if not rows:
+        return np.empty((0, d.shape[1]))
+    return np.vstack([fill_nan(d[r]) for r in rows])
+
+
 def _strings(values: Mapping[str, Any]) -> dict[str, str]:
     return {str(k): _fmt(v) for k, v in values.items()}
 
@@ -213,18 +224,15 @@ class DiagnosticsPipeline:
         seg_t = win.time_s[i0:i1]
         health = self.health()
         ok = [st for st in s.analysed_stations if health[st].ok]
-        # the x rows of the planes analysed, then their y rows: each set is a view below
-        rows = [2 * STATIONS.index(st) for st in ok] + [2 * STATIONS.index(st) + 1 for st in ok]
-        seg = np.vstack([fill_nan(win.displacement_um[r, i0:i1]) for r in rows]) if ok \
-            else np.empty((0, i1 - i0))
-        seg = self.slow_roll.compensate(seg_t, seg, rows, bounds)
+        rows = [r for st in ok for r in (2 * STATIONS.index(st), 2 * STATIONS.index(st) + 1)]
+        seg = self.slow_roll.compensate(seg_t, _nan_free_rows(win.displacement_um[:, i0:i1], rows),
+                                        rows, bounds)
         tracked = order_track(seg_t, seg, bounds, s.samples_per_rev, w)
         if tracked is None:
             return None
         self._window_s = tracked.duration_s
-        n_ok = len(ok)
-        x, y = seg[:n_ok], seg[n_ok:]
-        tx, ty = tracked.signals_um[:n_ok], tracked.signals_um[n_ok:]
+        x, y = seg[0::2], seg[1::2]
+        tx, ty = tracked.signals_um[0::2], tracked.signals_um[1::2]
         spectra = plane_spectra(x, y, dt, tx, ty, tracked, self._features) if ok else []
         planes = {st: plane_features(st, x[i], y[i], dt, tx[i], ty[i], tracked, self._features, spectrum)
                   for i, (st, spectrum) in enumerate(zip(ok, spectra))}
