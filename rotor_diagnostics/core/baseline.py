@@ -22,12 +22,12 @@ changes.
 
 from __future__ import annotations
 
+import cmath
 import math
 from collections import deque
 from dataclasses import dataclass
 from typing import Mapping
 
-import numpy as np
 
 from rotor_diagnostics.core.features import PlaneFeatures, VectorStep
 
@@ -39,30 +39,39 @@ class _Steady:
     start_s: float
     end_s: float
     speed_rpm: float
-    vector: np.ndarray       # 1X phasors (X, Y), µm
-    centre_um: np.ndarray    # mean (x, y), µm
+    vector: tuple[complex, complex]     # 1X phasors (X, Y), µm
+    centre_um: tuple[float, float]      # mean (x, y), µm
 
 
-def one_x_phasors(plane: PlaneFeatures) -> np.ndarray:
+def one_x_phasors(plane: PlaneFeatures) -> tuple[complex, complex]:
     """The plane's 1X phasors (X, Y) in µm, from amplitude and lag."""
     one = plane.harmonic(1)
-    return np.array([one.x_um * np.exp(-1j * math.radians(one.x_lag_deg)),
-                     one.y_um * np.exp(-1j * math.radians(one.y_lag_deg))])
+    return (cmath.rect(one.x_um, -math.radians(one.x_lag_deg)),
+            cmath.rect(one.y_um, -math.radians(one.y_lag_deg)))
 
 
-def compare(vector: np.ndarray, centre_um: np.ndarray, ref: _Steady) -> VectorStep:
-    """The step from `ref` to (vector, centre)."""
-    norm, ref_norm = float(np.linalg.norm(vector)), float(np.linalg.norm(ref.vector))
+def compare(vector: tuple[complex, complex], centre_um: tuple[float, float], ref: _Steady) -> VectorStep:
+    """The step from `ref` to (vector, centre).
+
+    The sine of the angle is |a₁b₂ − a₂b₁| / (|a|·|b|) (Lagrange's identity: the same as
+    √(1 − cos²) without its cancellation when the angle is small). Plain complex
+    arithmetic: on two phasors numpy's calls cost more than the sums."""
+    norm, ref_norm = _norm(vector), _norm(ref.vector)
     if norm > 0.0 and ref_norm > 0.0:
-        cos = abs(complex(np.vdot(ref.vector, vector))) / (norm * ref_norm)
-        shape = math.sqrt(max(0.0, 1.0 - min(cos, 1.0) ** 2))
-        change = float(np.linalg.norm(vector - ref.vector)) / ref_norm
+        a, b = ref.vector, vector
+        shape = min(abs(a[0] * b[1] - a[1] * b[0]) / (norm * ref_norm), 1.0)
+        change = _norm((vector[0] - ref.vector[0], vector[1] - ref.vector[1])) / ref_norm
     else:
         shape, change = float("nan"), float("nan")
-    shift = float(np.hypot(*(centre_um - ref.centre_um)))
+    shift = math.hypot(centre_um[0] - ref.centre_um[0], centre_um[1] - ref.centre_um[1])
     return VectorStep(reference_time_s=ref.end_s, reference_speed_rpm=ref.speed_rpm,
                       reference_1x_um=ref_norm, shape_change=shape, vector_change=change,
                       centreline_shift_um=shift)
+
+
+def _norm(vector: tuple[complex, complex]) -> float:
+    """Euclidean norm of a pair of phasors in C²."""
+    return math.hypot(abs(vector[0]), abs(vector[1]))
 
 
 class VectorBaseline:
@@ -87,13 +96,13 @@ class VectorBaseline:
             self._missing_until[station] = end_s
         steps = {}
         for station, plane in planes.items():
-            if start_s <= self._missing_until.get(station, -np.inf):
+            if start_s <= self._missing_until.get(station, -math.inf):
                 continue    # the window still holds samples from before the plane was OK
             kept = self._kept.setdefault(station, deque())
             while kept and kept[0].end_s < end_s - self.memory_s:
                 kept.popleft()
             vector = one_x_phasors(plane)
-            centre = np.array([plane.dc_x_um, plane.dc_y_um])
+            centre = (plane.dc_x_um, plane.dc_y_um)
             if steady:
                 ref = next((k for k in kept if k.end_s <= start_s and
                             abs(speed_rpm / k.speed_rpm - 1.0) <= self.speed_tolerance), None)

@@ -114,3 +114,21 @@ def test_references_age_out_and_a_missing_plane_forgets():
     assert baseline.update(25.0, 26.0, 1500.0, True, {"disk_c": Plane(20.0)})["disk_c"] \
         .reference_time_s == 24.0                                                    # lost samples
     assert np.isfinite(step.shape_change)
+
+
+def test_a_small_turn_of_the_phasor_pair_reads_its_sine():
+    """Two phasor pairs an angle θ apart in C² (here 1e-7 rad: √(1 − cos²θ) would keep only
+    two digits of it), and an unbalance change (one complex factor: shape change 0)."""
+    from rotor_diagnostics.core.baseline import _Steady, compare
+    theta = 1e-7
+    ref = _Steady(0.0, 1.0, SPEED_RPM, (complex(12.0, 5.0), complex(-3.0, 8.0)), (0.0, 0.0))
+    a, b = ref.vector
+    # turn towards (−b̄, ā): orthogonal to ref, and as long
+    turned = tuple(math.cos(theta) * u + math.sin(theta) * w
+                   for u, w in zip(ref.vector, (-b.conjugate(), a.conjugate())))
+    assert compare(turned, (0.0, 3.0), ref).shape_change == pytest.approx(math.sin(theta), rel=1e-6)
+    assert compare(turned, (0.0, 3.0), ref).centreline_shift_um == pytest.approx(3.0)
+    scaled = tuple(cmath.rect(1.7, 0.9) * u for u in ref.vector)
+    step = compare(scaled, (0.0, 0.0), ref)
+    assert step.shape_change < 1e-15
+    assert step.vector_change == pytest.approx(abs(cmath.rect(1.7, 0.9) - 1.0), rel=1e-12)
