@@ -463,16 +463,18 @@ class SubsyncHistory:
                 break
             fit.append(s)
             low, high = min(low, s.speed_rpm), max(high, s.speed_rpm)
-        speed = np.array([s.speed_rpm for s in fit])
-        freq = np.array([s.frequency_hz for s in fit])
-        ratio = freq / (speed / 60.0)
-        log_n, log_f = np.log(speed), np.log(freq)
-        spread = float(np.sum((log_n - log_n.mean()) ** 2))
-        slope = float(np.sum((log_n - log_n.mean()) * (log_f - log_f.mean())) / spread) \
-            if speed.size >= 2 and spread > 1e-12 else float("nan")
-        return SubsyncTrend(points=int(speed.size), slope=slope,
-                            speed_span=float(np.ptp(speed) / np.mean(speed)),
-                            speed_min_rpm=float(speed.min()), speed_max_rpm=float(speed.max()),
-                            frequency_min_hz=float(freq.min()), frequency_max_hz=float(freq.max()),
-                            ratio_min=float(ratio.min()), ratio_max=float(ratio.max()),
+        # a few points: plain floats, where numpy's calls would cost more than the sums
+        speed = [s.speed_rpm for s in fit]
+        freq = [s.frequency_hz for s in fit]
+        ratio = [f / (n / 60.0) for f, n in zip(freq, speed)]
+        log_n, log_f = [math.log(n) for n in speed], [math.log(f) for f in freq]
+        mean_n, mean_f = math.fsum(log_n) / len(fit), math.fsum(log_f) / len(fit)
+        spread = math.fsum((a - mean_n) ** 2 for a in log_n)
+        slope = math.fsum((a - mean_n) * (b - mean_f) for a, b in zip(log_n, log_f)) / spread \
+            if len(fit) >= 2 and spread > 1e-12 else float("nan")
+        return SubsyncTrend(points=len(fit), slope=slope,
+                            speed_span=(max(speed) - min(speed)) / (math.fsum(speed) / len(fit)),
+                            speed_min_rpm=min(speed), speed_max_rpm=max(speed),
+                            frequency_min_hz=min(freq), frequency_max_hz=max(freq),
+                            ratio_min=min(ratio), ratio_max=max(ratio),
                             line_points=len(line), line_start_s=float(line[0].time_s), lines=lines)
