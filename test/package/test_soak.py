@@ -28,7 +28,9 @@ def test_a_short_soak_measures_everything_and_every_process_exits_0(tmp_path) ->
         assert figures["exit_code"] == 0, (name, proc.stdout)
         assert figures["memory_end_mb"] > 10.0 and figures["cpu_s"] > 0.0
         trace = figures["memory_trace"]     # one sample per 30 s, from the first
-        assert trace[0][0] == 0.0 and len(trace) >= 2 and trace[-1][0] <= 1.2
+        # the restarted rig lives from its recovery on (up to 90 s under load): one sample
+        assert trace[0][0] == 0.0 and len(trace) >= (1 if name == "rig_sim" else 2)
+        assert trace[-1][0] <= 1.2
     assert report["changes_accepted"] == report["changes_sent"] >= 5, report["changes_failed"]
     # STALE once the stream stops for longer than the window (about 1 s) plus the tick;
     # back once the restarted rig has filled a window.
