@@ -2,7 +2,7 @@
 
 The buffer (`buffer.ProbeHealth`) already catches NaN, flat-lined (dead) and out-of-range
 probes and a missing keyphasor. This module adds what needs a look at the waveform of each
-displacement channel over the recent stretch, all vectorised over the eight channels:
+displacement channel over the recent stretch, in compiled passes over each channel:
 
 - **spikes** — impulsive outliers: a sample that leaves its neighbours and comes straight
   back. Measured on the second difference r[n] = x[n−1] − 2x[n] + x[n+1], which a smooth
@@ -80,54 +80,75 @@ def spike_counts(d: np.ndarray, threshold_mad: float, min_um: float) -> np.ndarr
     """Number of isolated impulsive outliers per channel of d (channels × samples).
 
     A sample counts when its second difference is an outlier in its own channel and not
-    in the other probe of the same plane (rows paired 0–1, 2–3 …).
+    in the other probe of the same plane (rows paired 0–1, 2–3 …). A channel whose |r|
+    stays within the 2 × `min_um` floor has no outlier whatever its sigma, and is quiet
+    as a partner: its limit is the floor, without the median (most channels, most of the
+    time).
     """
     if d.shape[1] < 5:
         return np.zeros(d.shape[0], dtype=np.int64)
-    dev = [_second_difference(row) for row in d]
-    limit = [max(threshold_mad * _robust_sigma(row), 2.0 * min_um) for row in dev]
-    return np.array([_isolated_peaks(dev[c], limit[c], dev[c ^ 1], limit[c ^ 1])
+    floor = 2.0 * min_um
+    above = [_exceeds(row, floor) for row in d]
+    limit = [max(threshold_mad * _robust_sigma(row), floor) if a else floor for row, a in zip(d, above)]
+    return np.array([_isolated_peaks(d[c], limit[c], d[c ^ 1], limit[c ^ 1]) if above[c] else 0
                      for c in range(d.shape[0])], dtype=np.int64)
 
 
-def _robust_sigma(dev: np.ndarray) -> float:
-    """Robust sigma of a second difference that is centred on 0 (a vibration sampled far
+def _robust_sigma(x: np.ndarray) -> float:
+    """Robust sigma of the second difference r of x, centred on 0 (a vibration sampled far
     above its orders): 1.4826 × the median of |r|, on every 4th sample (±1.5 % is plenty),
     from the samples that move: a stretch stuck on one value (a rail, a dead spell) has
     r = 0 and says nothing of the noise."""
-    sample = dev[::4]
-    if np.mean(sample == 0.0) > 0.01:
-        sample = sample[sample != 0.0]
-        if sample.size == 0:
-            return 0.0
+    sample = _sigma_sample(x)
+    if sample.size == 0:
+        return 0.0
     return _MAD_TO_STD * median(sample)
 
 
 @njit(cache=True)
-def _second_difference(x: np.ndarray) -> np.ndarray:
-    """|x[n−1] − 2x[n] + x[n+1]|, shape (samples − 2,)."""
-    dev = np.empty(x.shape[0] - 2)
-    for i in range(dev.shape[0]):
-        dev[i] = abs(x[i] - 2.0 * x[i + 1] + x[i + 2])
-    return dev
+def _r(x: np.ndarray, i: int) -> float:
+    """|x[i] − 2x[i+1] + x[i+2]|, the second difference at sample i + 1."""
+    return abs(x[i] - 2.0 * x[i + 1] + x[i + 2])
 
 
 @njit(cache=True)
-def _isolated_peaks(dev: np.ndarray, limit: float, partner: np.ndarray, partner_limit: float) -> int:
-    """The outliers (dev > limit) that are the largest of their neighbours — a spike of
-    height S gives (S, −2S, S): the centre is counted — while the partner probe has no
-    outlier within ±2 samples."""
-    m, count, outliers = dev.shape[0], 0, 0
-    for v in dev:                   # a branch-free pass first: most stretches have none
-        outliers += v > limit
+def _exceeds(x: np.ndarray, floor: float) -> bool:
+    """Whether any |r| of x is above `floor` (or NaN)."""
+    count = 0
+    for i in range(x.shape[0] - 2):     # branch-free: most channels have none
+        count += not _r(x, i) <= floor
+    return count > 0
+
+
+@njit(cache=True)
+def _sigma_sample(x: np.ndarray) -> np.ndarray:
+    """|r| of x on every 4th sample, without the zeros if more than 1 % are zero."""
+    sample = np.empty((x.shape[0] + 1) // 4)
+    zeros = 0
+    for k in range(sample.shape[0]):
+        sample[k] = _r(x, 4 * k)
+        zeros += sample[k] == 0.0
+    if zeros / sample.shape[0] > 0.01:
+        return sample[sample != 0.0]
+    return sample
+
+
+@njit(cache=True)
+def _isolated_peaks(x: np.ndarray, limit: float, partner: np.ndarray, partner_limit: float) -> int:
+    """The outliers of x (|r| > limit) that are the largest of their neighbours — a spike
+    of height S gives (S, −2S, S): the centre is counted — while the partner probe has no
+    outlier (|r| > partner_limit) within ±2 samples."""
+    m, count, outliers = x.shape[0] - 2, 0, 0
+    for i in range(m):              # a branch-free pass first: most stretches have none
+        outliers += _r(x, i) > limit
     if outliers == 0:
         return 0
     for i in range(m):
-        v = dev[i]
-        if v > limit and (i == 0 or v >= dev[i - 1]) and (i == m - 1 or v > dev[i + 1]):
+        v = _r(x, i)
+        if v > limit and (i == 0 or v >= _r(x, i - 1)) and (i == m - 1 or v > _r(x, i + 1)):
             quiet = True
             for j in range(max(i - 2, 0), min(i + 3, m)):
-                quiet = quiet and partner[j] <= partner_limit
+                quiet = quiet and _r(partner, j) <= partner_limit
             count += quiet
     return count
 
@@ -144,18 +165,14 @@ def clip_fractions(d: np.ndarray, min_entries: int = 3) -> np.ndarray:
     hi = d.max(axis=1)
     lo = d.min(axis=1)
     tol = 1e-9 * np.maximum(np.maximum(np.abs(hi), np.abs(lo)), 1.0)
-    counts = np.array([_rail_counts(row, top, bottom)
-                       for row, top, bottom in zip(d, hi - tol, lo + tol)]).T
-    out = np.zeros(d.shape[0])
-    for on, entries in (counts[:2], counts[2:]):
-        fraction = on / d.shape[1]
-        out = np.maximum(out, np.where((entries >= min_entries) | (fraction >= 0.5), fraction, 0.0))
-    return out
+    return np.array([_rail_fraction(row, top, bottom, min_entries)
+                     for row, top, bottom in zip(d, (hi - tol).tolist(), (lo + tol).tolist())])
 
 
 @njit(cache=True)
-def _rail_counts(x: np.ndarray, top: float, bottom: float) -> tuple[int, int, int, int]:
-    """Samples at or above `top`, arrivals there, the same at or below `bottom`."""
+def _rail_fraction(x: np.ndarray, top: float, bottom: float, min_entries: int) -> float:
+    """The larger fraction of samples at or above `top` or at or below `bottom`, of a rail
+    arrived at `min_entries` times or sat on half the time (0 for neither)."""
     on_hi, on_lo = int(x[0] >= top), int(x[0] <= bottom)
     in_hi, in_lo = on_hi, on_lo
     for i in range(1, x.shape[0]):      # no state carried from sample to sample
@@ -163,7 +180,12 @@ def _rail_counts(x: np.ndarray, top: float, bottom: float) -> tuple[int, int, in
         on_lo += x[i] <= bottom
         in_hi += (x[i] >= top) > (x[i - 1] >= top)
         in_lo += (x[i] <= bottom) > (x[i - 1] <= bottom)
-    return on_hi, in_hi, on_lo, in_lo
+    out = 0.0
+    for on, entries in ((on_hi, in_hi), (on_lo, in_lo)):
+        fraction = on / x.shape[0]
+        if entries >= min_entries or fraction >= 0.5:
+            out = max(out, fraction)
+    return out
 
 
 @njit(cache=True, fastmath={"reassoc", "contract"})
