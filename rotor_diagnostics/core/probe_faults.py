@@ -240,6 +240,17 @@ def drift_fit(time_s: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.nd
     return slope, r2
 
 
+@njit(cache=True)
+def _median_of_others(values: np.ndarray) -> np.ndarray:
+    """For each entry, the median of the other entries (NaN last, as `median`)."""
+    out = np.empty(values.shape[0])
+    for row in range(values.shape[0]):
+        others = np.sort(np.concatenate((values[:row], values[row + 1:])))
+        half = others.shape[0] // 2
+        out[row] = others[half] if others.shape[0] % 2 else (others[half - 1] + others[half]) / 2.0
+    return out
+
+
 class ProbeFaultDetector:
     """Waveform checks of the eight displacement channels, with a hold per finding."""
 
@@ -310,8 +321,7 @@ class ProbeFaultDetector:
             mid, means = revolution_means(t, fill_nan_rows(d), pulses)
         slope, r2 = drift_fit(mid, means)
         out = {}
-        for row in range(slope.shape[0]):
-            others = median(np.abs(np.delete(slope, row)))
+        for row, others in enumerate(_median_of_others(np.abs(slope)).tolist()):
             if abs(slope[row]) > max(s.drift_max_um_per_s, s.drift_isolation * others) \
                     and r2[row] >= s.drift_min_r2:
                 out[row] = (f"gap drift {slope[row]:+.3g} µm/s at constant speed (limit "
