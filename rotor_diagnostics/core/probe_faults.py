@@ -18,7 +18,8 @@ displacement channel over the recent stretch, in compiled passes over each chann
   order) moving steadily, |slope| > `drift_max_um_per_s` with R² ≥ `drift_min_r2` over
   `drift_window_s`, at constant speed (a run-up or coast-down moves the shaft centreline
   for real) and at least `drift_isolation` times the median slope of the other probes
-  (a real centreline move is shared).
+  (a real centreline move is shared). The sums of the revolutions are kept from one judge
+  to the next (`revolution_means`): only the new revolutions are summed.
 
 Each finding is held for `fault_hold_s` after it clears. A probe with any of them makes its
 plane not OK (API 670 "channel OK"): the plane leaves the analysis, the others go on.
@@ -45,6 +46,7 @@ from scipy.interpolate import CubicSpline
 
 from rotor_diagnostics.core.buffer import ProbeHealth, fill_nan
 from rotor_diagnostics.core.numeric import median
+from rotor_diagnostics.core.revolution_means import RevolutionMeans
 from rotor_diagnostics.core.stream import DISPLACEMENT_CHANNELS, STATIONS, ProbeBlock
 
 SLOW_ROLL_ORDERS = 5
@@ -203,28 +205,6 @@ def fill_nan_rows(d: np.ndarray) -> np.ndarray:
     return np.vstack([fill_nan(row) for row in d])
 
 
-def revolution_means(t: np.ndarray, d: np.ndarray, pulse_index: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(mid time of each whole revolution, channel means per revolution (channels × revs))."""
-    if pulse_index.size < 2:
-        return np.empty(0), np.empty((d.shape[0], 0))
-    sums = np.array([_segment_sums(row, pulse_index) for row in d])
-    counts = np.diff(pulse_index)
-    mid = 0.5 * (t[pulse_index[:-1]] + t[pulse_index[1:] - 1])
-    return mid, sums / counts
-
-
-@njit(cache=True, fastmath={"reassoc"})
-def _segment_sums(x: np.ndarray, bounds: np.ndarray) -> np.ndarray:
-    """Sums of x[bounds[k]:bounds[k + 1]] for every k (np.add.reduceat's sums)."""
-    out = np.empty(bounds.shape[0] - 1)
-    for k in range(out.shape[0]):
-        acc = 0.0
-        for i in range(bounds[k], bounds[k + 1]):
-            acc += x[i]
-        out[k] = acc
-    return out
-
-
 def drift_fit(time_s: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(slope per second, R²) of a least-squares line through each row of values."""
     tc = time_s - time_s.mean()
@@ -259,13 +239,17 @@ class ProbeFaultDetector:
         # channel row → {kind: (held until, text)}
         self._held: list[dict[str, tuple[float, str]]] = [{} for _ in DISPLACEMENT_CHANNELS]
         self._judged_at: float | None = None
+        self._revolutions = RevolutionMeans()
 
     def clear(self) -> None:
+        """Forget the findings and the kept revolutions (the stream restarted)."""
         self._held = [{} for _ in DISPLACEMENT_CHANNELS]
         self._judged_at = None
+        self._revolutions.clear()
 
     def judge(self, window: ProbeBlock, sample_period_s: float | None) -> None:
-        """Check the recent stretch of `window` (the buffer's contiguous samples)."""
+        """Check the recent stretch of `window` (the buffer's contiguous samples). Windows of
+        one stream, in order: `clear()` when it restarts (a time reset)."""
         if window.n_samples < 5 or sample_period_s is None:
             return
         now = float(window.time_s[-1])
@@ -315,10 +299,7 @@ class ProbeFaultDetector:
         periods = np.diff(t[pulses])
         if np.ptp(periods) > s.drift_max_speed_change * periods.mean():
             return {}
-        d = window.displacement_um[:, -n:]
-        mid, means = revolution_means(t, d, pulses)
-        if np.isnan(means).any():       # NaN samples in a revolution: interpolate them
-            mid, means = revolution_means(t, fill_nan_rows(d), pulses)
+        mid, means = self._revolutions(t, window.displacement_um[:, -n:], pulses)
         slope, r2 = drift_fit(mid, means)
         out = {}
         for row, others in enumerate(_median_of_others(np.abs(slope)).tolist()):
