@@ -164,30 +164,39 @@ def clip_fractions(d: np.ndarray, min_entries: int = 3) -> np.ndarray:
     """
     if d.shape[1] == 0:
         return np.zeros(d.shape[0])
-    hi = d.max(axis=1)
-    lo = d.min(axis=1)
-    tol = 1e-9 * np.maximum(np.maximum(np.abs(hi), np.abs(lo)), 1.0)
-    return np.array([_rail_fraction(row, top, bottom, min_entries)
-                     for row, top, bottom in zip(d, (hi - tol).tolist(), (lo + tol).tolist())])
+    return np.array([_rail_fraction(row, hi, lo, min_entries)
+                     for row, hi, lo in zip(d, d.max(axis=1).tolist(), d.min(axis=1).tolist())])
 
 
 @njit(cache=True)
-def _rail_fraction(x: np.ndarray, top: float, bottom: float, min_entries: int) -> float:
-    """The larger fraction of samples at or above `top` or at or below `bottom`, of a rail
-    arrived at `min_entries` times or sat on half the time (0 for neither)."""
-    on_hi, on_lo = int(x[0] >= top), int(x[0] <= bottom)
-    in_hi, in_lo = on_hi, on_lo
-    for i in range(1, x.shape[0]):      # no state carried from sample to sample
+def _rail_fraction(x: np.ndarray, hi: float, lo: float, min_entries: int) -> float:
+    """The larger fraction of samples of x within 1e-9 (relative, at least absolute) of its
+    maximum hi or minimum lo, of a rail arrived at `min_entries` times or sat on half the
+    time (0 for neither). The arrivals are counted only where they can reach `min_entries`
+    (no more than the samples on the rail: a waveform that is not clipped has one or two)."""
+    tol = 1e-9 * np.maximum(np.maximum(abs(hi), abs(lo)), 1.0)
+    top, bottom = hi - tol, lo + tol
+    on_hi, on_lo = 0, 0
+    for i in range(x.shape[0]):
         on_hi += x[i] >= top
         on_lo += x[i] <= bottom
-        in_hi += (x[i] >= top) > (x[i - 1] >= top)
-        in_lo += (x[i] <= bottom) > (x[i - 1] <= bottom)
+    in_hi, in_lo = _arrivals(x, top, bottom) if max(on_hi, on_lo) >= min_entries else (0, 0)
     out = 0.0
     for on, entries in ((on_hi, in_hi), (on_lo, in_lo)):
         fraction = on / x.shape[0]
         if entries >= min_entries or fraction >= 0.5:
             out = max(out, fraction)
     return out
+
+
+@njit(cache=True)
+def _arrivals(x: np.ndarray, top: float, bottom: float) -> tuple[int, int]:
+    """Arrivals at or above `top` and at or below `bottom` (a stay on a rail counts once)."""
+    in_hi, in_lo = int(x[0] >= top), int(x[0] <= bottom)
+    for i in range(1, x.shape[0]):      # no state carried from sample to sample
+        in_hi += (x[i] >= top) > (x[i - 1] >= top)
+        in_lo += (x[i] <= bottom) > (x[i - 1] <= bottom)
+    return in_hi, in_lo
 
 
 @njit(cache=True, fastmath={"reassoc", "contract"})
