@@ -2,7 +2,7 @@
 
 The buffer (`buffer.ProbeHealth`) already catches NaN, flat-lined (dead) and out-of-range
 probes and a missing keyphasor. This module adds what needs a look at the waveform of each
-displacement channel over the recent stretch, all vectorised over the eight channels:
+displacement channel over the recent stretch, in compiled passes over each channel:
 
 - **spikes** — impulsive outliers: a sample that leaves its neighbours and comes straight
   back. Measured on the second difference r[n] = x[n−1] − 2x[n] + x[n+1], which a smooth
@@ -18,7 +18,8 @@ displacement channel over the recent stretch, all vectorised over the eight chan
   order) moving steadily, |slope| > `drift_max_um_per_s` with R² ≥ `drift_min_r2` over
   `drift_window_s`, at constant speed (a run-up or coast-down moves the shaft centreline
   for real) and at least `drift_isolation` times the median slope of the other probes
-  (a real centreline move is shared).
+  (a real centreline move is shared). The sums of the revolutions are kept from one judge
+  to the next (`revolution_means`): only the new revolutions are summed.
 
 Each finding is held for `fault_hold_s` after it clears. A probe with any of them makes its
 plane not OK (API 670 "channel OK"): the plane leaves the analysis, the others go on.
@@ -45,6 +46,7 @@ from scipy.interpolate import CubicSpline
 
 from rotor_diagnostics.core.buffer import ProbeHealth, fill_nan
 from rotor_diagnostics.core.numeric import median
+from rotor_diagnostics.core.revolution_means import RevolutionMeans
 from rotor_diagnostics.core.stream import DISPLACEMENT_CHANNELS, STATIONS, ProbeBlock
 
 SLOW_ROLL_ORDERS = 5
@@ -80,54 +82,75 @@ def spike_counts(d: np.ndarray, threshold_mad: float, min_um: float) -> np.ndarr
     """Number of isolated impulsive outliers per channel of d (channels × samples).
 
     A sample counts when its second difference is an outlier in its own channel and not
-    in the other probe of the same plane (rows paired 0–1, 2–3 …).
+    in the other probe of the same plane (rows paired 0–1, 2–3 …). A channel whose |r|
+    stays within the 2 × `min_um` floor has no outlier whatever its sigma, and is quiet
+    as a partner: its limit is the floor, without the median (most channels, most of the
+    time).
     """
     if d.shape[1] < 5:
         return np.zeros(d.shape[0], dtype=np.int64)
-    dev = [_second_difference(row) for row in d]
-    limit = [max(threshold_mad * _robust_sigma(row), 2.0 * min_um) for row in dev]
-    return np.array([_isolated_peaks(dev[c], limit[c], dev[c ^ 1], limit[c ^ 1])
+    floor = 2.0 * min_um
+    above = [_exceeds(row, floor) for row in d]
+    limit = [max(threshold_mad * _robust_sigma(row), floor) if a else floor for row, a in zip(d, above)]
+    return np.array([_isolated_peaks(d[c], limit[c], d[c ^ 1], limit[c ^ 1]) if above[c] else 0
                      for c in range(d.shape[0])], dtype=np.int64)
 
 
-def _robust_sigma(dev: np.ndarray) -> float:
-    """Robust sigma of a second difference that is centred on 0 (a vibration sampled far
+def _robust_sigma(x: np.ndarray) -> float:
+    """Robust sigma of the second difference r of x, centred on 0 (a vibration sampled far
     above its orders): 1.4826 × the median of |r|, on every 4th sample (±1.5 % is plenty),
     from the samples that move: a stretch stuck on one value (a rail, a dead spell) has
     r = 0 and says nothing of the noise."""
-    sample = dev[::4]
-    if np.mean(sample == 0.0) > 0.01:
-        sample = sample[sample != 0.0]
-        if sample.size == 0:
-            return 0.0
+    sample = _sigma_sample(x)
+    if sample.size == 0:
+        return 0.0
     return _MAD_TO_STD * median(sample)
 
 
 @njit(cache=True)
-def _second_difference(x: np.ndarray) -> np.ndarray:
-    """|x[n−1] − 2x[n] + x[n+1]|, shape (samples − 2,)."""
-    dev = np.empty(x.shape[0] - 2)
-    for i in range(dev.shape[0]):
-        dev[i] = abs(x[i] - 2.0 * x[i + 1] + x[i + 2])
-    return dev
+def _r(x: np.ndarray, i: int) -> float:
+    """|x[i] − 2x[i+1] + x[i+2]|, the second difference at sample i + 1."""
+    return abs(x[i] - 2.0 * x[i + 1] + x[i + 2])
 
 
 @njit(cache=True)
-def _isolated_peaks(dev: np.ndarray, limit: float, partner: np.ndarray, partner_limit: float) -> int:
-    """The outliers (dev > limit) that are the largest of their neighbours — a spike of
-    height S gives (S, −2S, S): the centre is counted — while the partner probe has no
-    outlier within ±2 samples."""
-    m, count, outliers = dev.shape[0], 0, 0
-    for v in dev:                   # a branch-free pass first: most stretches have none
-        outliers += v > limit
+def _exceeds(x: np.ndarray, floor: float) -> bool:
+    """Whether any |r| of x is above `floor` (or NaN)."""
+    count = 0
+    for i in range(x.shape[0] - 2):     # branch-free: most channels have none
+        count += not _r(x, i) <= floor
+    return count > 0
+
+
+@njit(cache=True)
+def _sigma_sample(x: np.ndarray) -> np.ndarray:
+    """|r| of x on every 4th sample, without the zeros if more than 1 % are zero."""
+    sample = np.empty((x.shape[0] + 1) // 4)
+    zeros = 0
+    for k in range(sample.shape[0]):
+        sample[k] = _r(x, 4 * k)
+        zeros += sample[k] == 0.0
+    if zeros / sample.shape[0] > 0.01:
+        return sample[sample != 0.0]
+    return sample
+
+
+@njit(cache=True)
+def _isolated_peaks(x: np.ndarray, limit: float, partner: np.ndarray, partner_limit: float) -> int:
+    """The outliers of x (|r| > limit) that are the largest of their neighbours — a spike
+    of height S gives (S, −2S, S): the centre is counted — while the partner probe has no
+    outlier (|r| > partner_limit) within ±2 samples."""
+    m, count, outliers = x.shape[0] - 2, 0, 0
+    for i in range(m):              # a branch-free pass first: most stretches have none
+        outliers += _r(x, i) > limit
     if outliers == 0:
         return 0
     for i in range(m):
-        v = dev[i]
-        if v > limit and (i == 0 or v >= dev[i - 1]) and (i == m - 1 or v > dev[i + 1]):
+        v = _r(x, i)
+        if v > limit and (i == 0 or v >= _r(x, i - 1)) and (i == m - 1 or v > _r(x, i + 1)):
             quiet = True
             for j in range(max(i - 2, 0), min(i + 3, m)):
-                quiet = quiet and partner[j] <= partner_limit
+                quiet = quiet and _r(partner, j) <= partner_limit
             count += quiet
     return count
 
@@ -141,29 +164,39 @@ def clip_fractions(d: np.ndarray, min_entries: int = 3) -> np.ndarray:
     """
     if d.shape[1] == 0:
         return np.zeros(d.shape[0])
-    hi = d.max(axis=1)
-    lo = d.min(axis=1)
-    tol = 1e-9 * np.maximum(np.maximum(np.abs(hi), np.abs(lo)), 1.0)
-    counts = np.array([_rail_counts(row, top, bottom)
-                       for row, top, bottom in zip(d, hi - tol, lo + tol)]).T
-    out = np.zeros(d.shape[0])
-    for on, entries in (counts[:2], counts[2:]):
-        fraction = on / d.shape[1]
-        out = np.maximum(out, np.where((entries >= min_entries) | (fraction >= 0.5), fraction, 0.0))
+    return np.array([_rail_fraction(row, hi, lo, min_entries)
+                     for row, hi, lo in zip(d, d.max(axis=1).tolist(), d.min(axis=1).tolist())])
+
+
+@njit(cache=True)
+def _rail_fraction(x: np.ndarray, hi: float, lo: float, min_entries: int) -> float:
+    """The larger fraction of samples of x within 1e-9 (relative, at least absolute) of its
+    maximum hi or minimum lo, of a rail arrived at `min_entries` times or sat on half the
+    time (0 for neither). The arrivals are counted only where they can reach `min_entries`
+    (no more than the samples on the rail: a waveform that is not clipped has one or two)."""
+    tol = 1e-9 * np.maximum(np.maximum(abs(hi), abs(lo)), 1.0)
+    top, bottom = hi - tol, lo + tol
+    on_hi, on_lo = 0, 0
+    for i in range(x.shape[0]):
+        on_hi += x[i] >= top
+        on_lo += x[i] <= bottom
+    in_hi, in_lo = _arrivals(x, top, bottom) if max(on_hi, on_lo) >= min_entries else (0, 0)
+    out = 0.0
+    for on, entries in ((on_hi, in_hi), (on_lo, in_lo)):
+        fraction = on / x.shape[0]
+        if entries >= min_entries or fraction >= 0.5:
+            out = max(out, fraction)
     return out
 
 
 @njit(cache=True)
-def _rail_counts(x: np.ndarray, top: float, bottom: float) -> tuple[int, int, int, int]:
-    """Samples at or above `top`, arrivals there, the same at or below `bottom`."""
-    on_hi, on_lo = int(x[0] >= top), int(x[0] <= bottom)
-    in_hi, in_lo = on_hi, on_lo
+def _arrivals(x: np.ndarray, top: float, bottom: float) -> tuple[int, int]:
+    """Arrivals at or above `top` and at or below `bottom` (a stay on a rail counts once)."""
+    in_hi, in_lo = int(x[0] >= top), int(x[0] <= bottom)
     for i in range(1, x.shape[0]):      # no state carried from sample to sample
-        on_hi += x[i] >= top
-        on_lo += x[i] <= bottom
         in_hi += (x[i] >= top) > (x[i - 1] >= top)
         in_lo += (x[i] <= bottom) > (x[i - 1] <= bottom)
-    return on_hi, in_hi, on_lo, in_lo
+    return in_hi, in_lo
 
 
 @njit(cache=True, fastmath={"reassoc", "contract"})
@@ -181,28 +214,6 @@ def fill_nan_rows(d: np.ndarray) -> np.ndarray:
     return np.vstack([fill_nan(row) for row in d])
 
 
-def revolution_means(t: np.ndarray, d: np.ndarray, pulse_index: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(mid time of each whole revolution, channel means per revolution (channels × revs))."""
-    if pulse_index.size < 2:
-        return np.empty(0), np.empty((d.shape[0], 0))
-    sums = np.array([_segment_sums(row, pulse_index) for row in d])
-    counts = np.diff(pulse_index)
-    mid = 0.5 * (t[pulse_index[:-1]] + t[pulse_index[1:] - 1])
-    return mid, sums / counts
-
-
-@njit(cache=True, fastmath={"reassoc"})
-def _segment_sums(x: np.ndarray, bounds: np.ndarray) -> np.ndarray:
-    """Sums of x[bounds[k]:bounds[k + 1]] for every k (np.add.reduceat's sums)."""
-    out = np.empty(bounds.shape[0] - 1)
-    for k in range(out.shape[0]):
-        acc = 0.0
-        for i in range(bounds[k], bounds[k + 1]):
-            acc += x[i]
-        out[k] = acc
-    return out
-
-
 def drift_fit(time_s: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(slope per second, R²) of a least-squares line through each row of values."""
     tc = time_s - time_s.mean()
@@ -218,6 +229,17 @@ def drift_fit(time_s: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.nd
     return slope, r2
 
 
+@njit(cache=True)
+def _median_of_others(values: np.ndarray) -> np.ndarray:
+    """For each entry, the median of the other entries (NaN last, as `median`)."""
+    out = np.empty(values.shape[0])
+    for row in range(values.shape[0]):
+        others = np.sort(np.concatenate((values[:row], values[row + 1:])))
+        half = others.shape[0] // 2
+        out[row] = others[half] if others.shape[0] % 2 else (others[half - 1] + others[half]) / 2.0
+    return out
+
+
 class ProbeFaultDetector:
     """Waveform checks of the eight displacement channels, with a hold per finding."""
 
@@ -226,13 +248,17 @@ class ProbeFaultDetector:
         # channel row → {kind: (held until, text)}
         self._held: list[dict[str, tuple[float, str]]] = [{} for _ in DISPLACEMENT_CHANNELS]
         self._judged_at: float | None = None
+        self._revolutions = RevolutionMeans()
 
     def clear(self) -> None:
+        """Forget the findings and the kept revolutions (the stream restarted)."""
         self._held = [{} for _ in DISPLACEMENT_CHANNELS]
         self._judged_at = None
+        self._revolutions.clear()
 
     def judge(self, window: ProbeBlock, sample_period_s: float | None) -> None:
-        """Check the recent stretch of `window` (the buffer's contiguous samples)."""
+        """Check the recent stretch of `window` (the buffer's contiguous samples). Windows of
+        one stream, in order: `clear()` when it restarts (a time reset)."""
         if window.n_samples < 5 or sample_period_s is None:
             return
         now = float(window.time_s[-1])
@@ -282,14 +308,10 @@ class ProbeFaultDetector:
         periods = np.diff(t[pulses])
         if np.ptp(periods) > s.drift_max_speed_change * periods.mean():
             return {}
-        d = window.displacement_um[:, -n:]
-        mid, means = revolution_means(t, d, pulses)
-        if np.isnan(means).any():       # NaN samples in a revolution: interpolate them
-            mid, means = revolution_means(t, fill_nan_rows(d), pulses)
+        mid, means = self._revolutions(t, window.displacement_um[:, -n:], pulses)
         slope, r2 = drift_fit(mid, means)
         out = {}
-        for row in range(slope.shape[0]):
-            others = median(np.abs(np.delete(slope, row)))
+        for row, others in enumerate(_median_of_others(np.abs(slope)).tolist()):
             if abs(slope[row]) > max(s.drift_max_um_per_s, s.drift_isolation * others) \
                     and r2[row] >= s.drift_min_r2:
                 out[row] = (f"gap drift {slope[row]:+.3g} µm/s at constant speed (limit "
