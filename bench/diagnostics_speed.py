@@ -7,7 +7,7 @@ Run: .venv/bin/python bench/diagnostics_speed.py  (about a minute on two cores)
    then replayed through a fresh `DiagnosticsPipeline` with the shipped node settings
    (config/diagnostics.yaml defaults: W = 32, an assessment per 0.5 s). Timed: decoding the
    `Float64MultiArray` messages as the node does plus `process()`. One thread (BLAS/FFT
-   threads pinned to 1), so the figures are per core. Target: ≥ 20× real time per core.
+   threads pinned to 1), so the figures are per core. Target: ≥ 200× real time per core.
 2. **Latency.** The `diagnostics` console script runs as a subprocess on a private DDS domain
    (localhost only); this process publishes the blocks on `rotor/probes` with sensor-data QoS
    at real-time pace (and at 5×), and timestamps every publish and every `/diagnostics` and
