@@ -5,7 +5,9 @@ Run: .venv/bin/python bench/diagnostics_speed.py  (about a minute on two cores)
 1. **Throughput.** test_rig data (all 8 probe channels at 10 kHz, 20 ms blocks) is generated
    once per operating point with `RigSimulator` (numba compile and integration not timed),
    then replayed through a fresh `DiagnosticsPipeline` with the shipped node settings
-   (config/diagnostics.yaml defaults: W = 32, an assessment per 0.5 s). Timed: decoding the
+   (config/diagnostics.yaml defaults: W = 32, an assessment per 0.5 s), after a first
+   pipeline has run the whole stream untimed (every code path's first call: numba caches
+   load there, and the gap-drift check starts only after 4 s). Timed: decoding the
    `Float64MultiArray` messages as the node does plus `process()`. One thread (BLAS/FFT
    threads pinned to 1), so the figures are per core. Target: ≥ 200× real time per core.
 2. **Latency.** The `diagnostics` console script runs as a subprocess on a private DDS domain
@@ -79,8 +81,10 @@ def throughput() -> list[tuple]:
     rows = []
     for rpm, regime in CASES:
         messages = [to_message(b) for b in generate(rpm, STREAM_S)]
-        warm = DiagnosticsPipeline(settings)            # first calls: imports, caches
-        for m in messages[:100]:
+        # first calls (imports, numba caches, lazily built tables) untimed, over the whole
+        # stream: the gap-drift check only starts once 4 s are buffered
+        warm = DiagnosticsPipeline(settings)
+        for m in messages:
             warm.process(decode_message(m))
         pipeline = DiagnosticsPipeline(settings)
         conditions = []
