@@ -178,7 +178,10 @@ def test_live_page_views_controls_and_replay(spawn_process, browser, ros_client,
     origin = url.split("?")[0].rstrip("/")
     scripts = browser.execute_script("return [...document.scripts].map(s => s.src).filter(s => s)")
     assert scripts and all(s.startswith(origin + "/static/") for s in scripts), scripts
-    assert "cdn" not in browser.page_source.lower()
+    # every resource the page fetched came from this server (the page's embedded data,
+    # base64 arrays, may spell "cdn" by chance: the URLs are what matters)
+    fetched = browser.execute_script("return performance.getEntriesByType('resource').map(e => e.name)")
+    assert fetched and all(u.startswith(origin + "/") for u in fetched), fetched
 
     # --- every view receives data ----------------------------------------------------------
     sizes = wait_for(lambda: (s := browser.execute_script(SOURCE_SIZES)) and all(s.values()) and s,
