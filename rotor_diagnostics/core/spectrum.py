@@ -210,6 +210,7 @@ def _lines_near(frequency: np.ndarray, amplitude: np.ndarray, resolution: float,
 @njit(cache=True)
 def _coefficients_at(frequency: np.ndarray, coefficients: np.ndarray, resolution: float,
                      wanted: np.ndarray) -> np.ndarray:
+    """The coefficient of the bin nearest each wanted frequency."""
     out = np.empty(wanted.shape[0], dtype=np.complex128)
     for w in range(wanted.shape[0]):
         out[w] = coefficients[_nearest_bin(frequency, resolution, wanted[w])]
@@ -219,6 +220,7 @@ def _coefficients_at(frequency: np.ndarray, coefficients: np.ndarray, resolution
 @njit(cache=True)
 def _reverse_energy_fraction(frequency: np.ndarray, coefficients: np.ndarray, amplitude: np.ndarray,
                              guard: float, min_amplitude: float) -> float:
+    """Reverse share of Σ|c|² over the bins |f| ≥ guard with amplitude ≥ min_amplitude."""
     total = reverse = 0.0
     for i in range(frequency.shape[0]):
         if abs(frequency[i]) >= guard and amplitude[i] >= min_amplitude:
