@@ -25,14 +25,15 @@ import numpy as np
 
 from rotor_diagnostics.core.baseline import VectorBaseline
 from rotor_diagnostics.core.bode import NaturalFrequencyLearner
-from rotor_diagnostics.core.buffer import ProbeBuffer, ProbeHealth, StreamCounters, fill_nan
+from rotor_diagnostics.core.buffer import ProbeBuffer, ProbeHealth, StreamCounters
 from rotor_diagnostics.core.classifier import (CONDITIONS, OIL_WHIP, OIL_WHIRL, RUB, UNKNOWN, Classifier, Debouncer, RuleClassifier, Verdict, as_classifier, check_verdict)
 from rotor_diagnostics.core.features import (PlaneFeatures, SubsyncHistory, VectorStep, WindowFeatures, plane_features,
                                              plane_spectra)
 from rotor_diagnostics.core.keyphasor import irregular_revolutions, pulse_times
 from rotor_diagnostics.core.levels import Level, worst
 from rotor_diagnostics.core.order_tracking import order_track
-from rotor_diagnostics.core.probe_faults import (ProbeFaultDetector, SlowRoll, merge_health, runout_notes)
+from rotor_diagnostics.core.probe_faults import (ProbeFaultDetector, SlowRoll, fill_nan_rows, merge_health,
+                                                 runout_notes)
 from rotor_diagnostics.core.settings import DiagnosticsSettings
 from rotor_diagnostics.core.severity import assess_severity
 from rotor_diagnostics.core.stream import STATIONS, ProbeBlock
@@ -105,7 +106,7 @@ def _nan_free_rows(d: np.ndarray, rows: list[int]) -> np.ndarray:
         return d
     if not rows:
         return np.empty((0, d.shape[1]))
-    return np.vstack([fill_nan(d[r]) for r in rows])
+    return fill_nan_rows(d[rows])
 
 
 def _strings(values: Mapping[str, Any]) -> dict[str, str]:
