@@ -27,6 +27,7 @@ from rotor_rig_sim.tools.paper.summary import Summary
 BASE = "b01_kc7"
 COMPLEX = "complex"          # any Pn with n > 1, or chaotic: what period doubling leaves
 PARTLY_LIMIT = 0.5           # rows.verdict_by_error: beyond 50 % off is "disagree"
+WHIP_LOCK_WEIGHT = 3.0       # S5's weight against 1 for every other statement
 
 
 @dataclass
@@ -237,7 +238,10 @@ def paper_target() -> Target:
         RegimeStatement("S3", "P4→P8→chaos→P8→P4→P2 over 520–865 rad/s", start=520.0, end=865.0,
                         allowed=(COMPLEX,), min_distinct=3),
         RuleStatement("S4", "whirl ≈ ½X from ≈ 450 rad/s"),
-        RuleStatement("S5", "whip locked at f0 near 1000 rad/s"),
+        # Weighted 3: a whip locked at the first natural frequency is what makes it whip, the
+        # headline the monitor is built to tell from whirl; with equal weights the search traded
+        # it for bands (docs/identification.md).
+        RuleStatement("S5", "whip locked at f0 near 1000 rad/s", weight=WHIP_LOCK_WEIGHT),
         RegimeStatement("S6", "quasi-periodic with beats at 1400 rad/s", start=1400.0, end=1400.0,
                         allowed=("quasi-periodic",)),
         RuleStatement("S7", "larger b3: simpler motion", cases=B3),
