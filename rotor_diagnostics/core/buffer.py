@@ -20,6 +20,7 @@ channels); `health(station)` reports per probe plane (the x/y pair of one statio
 
 from __future__ import annotations
 
+import math
 from collections import deque
 from dataclasses import dataclass
 
@@ -112,6 +113,8 @@ class ProbeBuffer:
         self._counts = dict(StreamCounters().__dict__)
         self._nan_samples = np.zeros(N_DISPLACEMENT, dtype=np.int64)
         self._range_samples = np.zeros(N_DISPLACEMENT, dtype=np.int64)
+        self._block_nans = np.zeros(N_DISPLACEMENT, dtype=np.int64)         # `_scan`'s output
+        self._block_out_of_range = np.zeros(N_DISPLACEMENT, dtype=np.int64)
 
     # ------------------------------------------------------------------ ingestion
     def push(self, block: ProbeBlock) -> bool:
@@ -121,29 +124,39 @@ class ProbeBuffer:
             self._counts["malformed_blocks"] += 1
             return False
         t, d, k = parsed
-        if not self._check_rate(t):
+        known = self.sample_period_s
+        increasing, last_pulse, jump_count, jump_s, last_jump, fingerprint = _scan(
+            t, d, k, self.settings.probe_range_um, known if known is not None else math.nan,
+            self._block_nans, self._block_out_of_range)
+        jumps = (jump_count, jump_s, last_jump)
+        if not increasing:
             self._counts["malformed_blocks"] += 1
             return False
+        self._check_rate(t)
         dt = self.sample_period_s
+        key = (float(t[0]), float(t[-1]), t.shape[0], fingerprint)
         if self._last_time is not None and dt is not None and t[0] <= self._last_time + 0.5 * dt:
-            if not self._out_of_order(t, d, k, dt):
+            if not self._out_of_order(t, key, dt):
                 return False
         self._reject_streak = 0
-        self._recent.append(_block_key(t, d, k))
+        self._recent.append(key)
         self._counts["blocks_accepted"] += 1
-        last_pulse = _count_samples(d, k, self.settings.probe_range_um, self._nan_samples,
-                                    self._range_samples)
+        self._nan_samples += self._block_nans
+        self._range_samples += self._block_out_of_range
         if last_pulse >= 0:
             self._last_pulse_time = float(t[last_pulse])
         if self._reference_time is None:
             self._reference_time = float(t[0])
-        keep_from = self._find_gaps(t, dt)
+        if dt != known:     # the jumps were scanned against the period known before the block
+            jumps = _jumps(t, 1.5 * dt, dt) if dt is not None else (0, 0.0, -1)
+        keep_from = self._find_gaps(t, dt, jumps)
         self._last_time = float(t[-1])
         if dt is not None:
             self._append(t[keep_from:], d[:, keep_from:], k[keep_from:])
         return True
 
     def _parse(self, block: ProbeBlock) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """The block's arrays if their shapes fit (the times are checked by `_scan`)."""
         try:
             t = np.asarray(block.time_s, dtype=np.float64)
             d = np.asarray(block.displacement_um, dtype=np.float64)
@@ -153,11 +166,9 @@ class ProbeBuffer:
         n = t.shape[0] if t.ndim == 1 else 0
         if n == 0 or d.shape != (N_DISPLACEMENT, n) or k.shape != (n,):
             return None
-        if not _increasing(t):
-            return None
         return t, d, k
 
-    def _check_rate(self, t: np.ndarray) -> bool:
+    def _check_rate(self, t: np.ndarray) -> None:
         """Learn the sample period; restart the buffer if the stream's rate changed."""
         if t.shape[0] >= 2:
             block_dt = float((t[-1] - t[0]) / (t.shape[0] - 1))
@@ -167,13 +178,12 @@ class ProbeBuffer:
         elif self.sample_period_s is None and self._last_time is not None and t[0] > self._last_time:
             block_dt = float(t[0] - self._last_time)
         else:
-            return True
+            return
         if self.sample_period_s is None:
             self._set_period(block_dt)
         elif abs(block_dt - self.sample_period_s) > 0.01 * self.sample_period_s:
             self._counts["rate_changes"] += 1
             self._set_period(block_dt)
-        return True
 
     def _set_period(self, dt: float) -> None:
         self.sample_period_s = dt
@@ -181,9 +191,12 @@ class ProbeBuffer:
         self._data = np.empty((N_DISPLACEMENT + 2, 2 * self._capacity))
         self._start = self._end = 0
 
-    def _out_of_order(self, t: np.ndarray, d: np.ndarray, k: np.ndarray, dt: float) -> bool:
-        """Count a block that does not start after the last sample; True if it restarts time."""
-        if _block_key(t, d, k) in self._recent:
+    def _out_of_order(self, t: np.ndarray, key: tuple[float, float, int, int], dt: float) -> bool:
+        """Count a block that does not start after the last sample; True if it restarts time.
+
+        `key` is the block's identity: its time span and a hash of its samples (a restarted
+        sim can reuse the same time stamps with new samples, which is not a duplicate)."""
+        if key in self._recent:
             self._counts["duplicate_blocks"] += 1
             return False
         self._counts["out_of_order_blocks"] += 1
@@ -200,19 +213,19 @@ class ProbeBuffer:
         self._start = self._end
         return True
 
-    def _find_gaps(self, t: np.ndarray, dt: float | None) -> int:
-        """Count gaps before and inside the block; return the index the buffer restarts at."""
+    def _find_gaps(self, t: np.ndarray, dt: float | None, jumps: tuple[int, float, int]) -> int:
+        """Count gaps before and inside the block (`jumps`: those inside, from `_jumps`);
+        return the index the buffer restarts at."""
         if dt is None:
             return 0
-        limit = 1.5 * dt
         keep_from = 0
-        if self._last_time is not None and t[0] - self._last_time > limit:
+        if self._last_time is not None and t[0] - self._last_time > 1.5 * dt:
             self._counts["gaps"] += 1
             self._counts["gap_time_s"] += float(t[0] - self._last_time - dt)
             self._start = self._end
-        jumps, missing_s, last = _jumps(t, limit, dt)
-        if jumps:
-            self._counts["gaps"] += jumps
+        count, missing_s, last = jumps
+        if count:
+            self._counts["gaps"] += count
             self._counts["gap_time_s"] += missing_s
             self._start = self._end
             keep_from = last + 1
@@ -324,35 +337,6 @@ class ProbeBuffer:
 
 
 @njit(cache=True)
-def _increasing(t: np.ndarray) -> bool:
-    """All times finite and strictly increasing."""
-    if not np.isfinite(t[0]):
-        return False
-    for i in range(1, t.shape[0]):
-        if not (np.isfinite(t[i]) and t[i] > t[i - 1]):
-            return False
-    return True
-
-
-@njit(cache=True)
-def _count_samples(d: np.ndarray, k: np.ndarray, range_um: float, nan_counts: np.ndarray,
-                   range_counts: np.ndarray) -> int:
-    """Add each channel's NaN and out-of-range (|value| > range_um) samples to the counts;
-    return the index of the block's last keyphasor sample, −1 if none."""
-    for c in range(d.shape[0]):
-        nans = out = 0
-        for i in range(d.shape[1]):
-            nans += np.isnan(d[c, i])
-            out += abs(d[c, i]) > range_um
-        nan_counts[c] += nans
-        range_counts[c] += out
-    for i in range(k.shape[0] - 1, -1, -1):
-        if k[i] > 0.5:
-            return i
-    return -1
-
-
-@njit(cache=True)
 def _hold_checks(x: np.ndarray, range_um: float) -> tuple[float, bool]:
     """Fraction of NaN samples, and whether any sample is out of range (|x| > range_um)."""
     nans, out = 0, False
@@ -391,15 +375,30 @@ def _jumps(t: np.ndarray, limit: float, dt: float) -> tuple[int, float, int]:
     return count, missing, last
 
 
-def _block_key(t: np.ndarray, d: np.ndarray, k: np.ndarray) -> tuple[float, float, int, int]:
-    """Identity of a block: its time span and a hash of its samples (a restarted sim can
-    reuse the same time stamps with new samples, which is not a duplicate)."""
-    return float(t[0]), float(t[-1]), t.shape[0], _fingerprint(_bits(d), _bits(k))
-
-
-def _bits(values: np.ndarray) -> np.ndarray:
-    """The raw 64-bit patterns of float64 samples (no copy for a contiguous array)."""
-    return np.ascontiguousarray(values).reshape(-1).view(np.uint64)
+@njit(cache=True)
+def _scan(t: np.ndarray, d: np.ndarray, k: np.ndarray, range_um: float, dt: float,
+          nans: np.ndarray, out_of_range: np.ndarray) -> tuple[bool, int, int, float, int, int]:
+    """Everything `push` reads off a block, in one compiled call: whether every time is
+    finite and strictly increasing; each channel's NaN and out-of-range samples (into `nans`
+    and `out_of_range`); the index of the last keyphasor sample (−1 if none); the time jumps
+    as `_jumps` (none while the period `dt` is not known, NaN); the samples' fingerprint."""
+    increasing = bool(np.isfinite(t[0]))
+    for i in range(1, t.shape[0]):
+        increasing = increasing and np.isfinite(t[i]) and t[i] > t[i - 1]
+    for c in range(d.shape[0]):
+        nans[c] = out_of_range[c] = 0
+        for i in range(d.shape[1]):
+            nans[c] += np.isnan(d[c, i])
+            out_of_range[c] += abs(d[c, i]) > range_um
+    last_pulse = -1
+    for i in range(k.shape[0] - 1, -1, -1):
+        if k[i] > 0.5:
+            last_pulse = i
+            break
+    jumps, missing_s, last_jump = _jumps(t, 1.5 * dt, dt) if dt == dt else (0, 0.0, -1)
+    fingerprint = _fingerprint(np.ascontiguousarray(d).reshape(-1).view(np.uint64),
+                               np.ascontiguousarray(k).view(np.uint64))
+    return increasing, last_pulse, jumps, missing_s, last_jump, fingerprint
 
 
 @njit(cache=True)
