@@ -38,21 +38,25 @@ def _flattening(x: np.ndarray, y: np.ndarray, directions: int) -> tuple[float, f
 
 @njit(cache=True, fastmath={"reassoc", "contract"})
 def _projections(x: np.ndarray, y: np.ndarray, cos: np.ndarray, sin: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Peak-to-peak and rms about the mean of the orbit (mean removed) projected on each
-    direction (cos, sin), without forming the projections."""
-    ptp, rms = np.empty(cos.shape[0]), np.empty(cos.shape[0])
-    x, y = x - x.mean(), y - y.mean()
-    for k in range(cos.shape[0]):
+    """Peak-to-peak and rms about the mean of the orbit projected on each direction (cos,
+    sin), without forming the projections: the rms from the orbit's covariance (one pass),
+    the extremes in one branch-free pass per direction."""
+    n, m = x.shape[0], cos.shape[0]
+    mean_x, mean_y = x.sum() / n, y.sum() / n
+    sxx = syy = sxy = 0.0
+    for i in range(n):
+        a, b = x[i] - mean_x, y[i] - mean_y
+        sxx, syy, sxy = sxx + a * a, syy + b * b, sxy + a * b
+    ptp, rms = np.empty(m), np.empty(m)
+    for k in range(m):
         c, s = cos[k], sin[k]
-        total, lo, hi = 0.0, np.inf, -np.inf
-        for i in range(x.shape[0]):
+        lo, hi = np.inf, -np.inf
+        for i in range(n):
             p = c * x[i] + s * y[i]
-            total += p
-            lo, hi = min(lo, p), max(hi, p)
-        mean, acc = total / x.shape[0], 0.0
-        for i in range(x.shape[0]):
-            acc += (c * x[i] + s * y[i] - mean) ** 2
-        ptp[k], rms[k] = hi - lo, np.sqrt(acc / x.shape[0])
+            lo = p if p < lo else lo
+            hi = p if p > hi else hi
+        ptp[k] = hi - lo
+        rms[k] = np.sqrt(max(c * c * sxx + 2.0 * c * s * sxy + s * s * syy, 0.0) / n)
     return ptp, rms
 
 
