@@ -29,7 +29,7 @@ from typing import Mapping
 
 import numpy as np
 
-from rotor_diagnostics.core.numeric import peak_to_peak
+from rotor_diagnostics.core.numeric import peak_to_peak_and_mean
 from rotor_diagnostics.core.orbit import flattening, keyphasor_dots
 from rotor_diagnostics.core.order_tracking import OrderTracked
 from rotor_diagnostics.core.spectrum import ORDER, FullSpectrum, full_spectra, time_spectra
@@ -365,12 +365,12 @@ def plane_features(station: str, x_time_um: np.ndarray, y_time_um: np.ndarray,
         radius = np.hypot(x_time_um, y_time_um)
         near_clearance = float(np.mean(radius >= (1.0 - settings.near_clearance_margin) *
                                        settings.rub_clearance_um))
-    pk_x, pk_y = peak_to_peak(x_time_um), peak_to_peak(y_time_um)
+    (pk_x, dc_x), (pk_y, dc_y) = peak_to_peak_and_mean(x_time_um), peak_to_peak_and_mean(y_time_um)
     dots = keyphasor_dots(tracked_x_um[::s_per_rev], tracked_y_um[::s_per_rev], max(pk_x, pk_y),
                           settings.dot_tolerance, settings.max_dot_positions)
     return PlaneFeatures(
         station=station, pk_pk_x_um=pk_x, pk_pk_y_um=pk_y,
-        dc_x_um=float(np.mean(x_time_um)), dc_y_um=float(np.mean(y_time_um)),
+        dc_x_um=dc_x, dc_y_um=dc_y,
         harmonics=harmonics, fractional=tuple(fractional),
         subsync_hz=subsync_hz, subsync_order=subsync_order,
         forward_peak_hz=forward_peak, reverse_peak_hz=reverse_peak,

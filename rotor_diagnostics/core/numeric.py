@@ -21,15 +21,17 @@ def median(values: np.ndarray) -> float:
     return float((part[:half].max() + part[half]) / 2.0)
 
 
-@njit(cache=True)
-def peak_to_peak(values: np.ndarray) -> float:
-    """np.ptp of a 1-D array (NaN if it holds one or is empty), in one pass instead of two
-    reductions."""
+@njit(cache=True, fastmath={"reassoc", "contract"})
+def peak_to_peak_and_mean(values: np.ndarray) -> tuple[float, float]:
+    """(np.ptp, np.mean) of a 1-D array in one branch-free pass instead of three reductions;
+    (NaN, NaN) if it is empty or holds a NaN (which makes the sum NaN)."""
     if values.shape[0] == 0:
-        return np.nan
-    lo = hi = values[0]
+        return np.nan, np.nan
+    lo, hi, total = np.inf, -np.inf, 0.0
     for v in values:
-        if v != v:
-            return np.nan
-        lo, hi = min(lo, v), max(hi, v)
-    return hi - lo
+        lo = v if v < lo else lo
+        hi = v if v > hi else hi
+        total += v
+    if total != total:
+        return np.nan, np.nan
+    return hi - lo, total / values.shape[0]

@@ -178,8 +178,11 @@ def test_batched_reads_match_the_lines_put_in():
     assert abs(c[2]) < 1e-9
 
 
-def test_peak_to_peak_is_the_range():
-    from rotor_diagnostics.core.numeric import peak_to_peak
-    assert peak_to_peak(np.array([3.0, -2.5, 7.25, 0.0])) == 9.75
-    assert np.isnan(peak_to_peak(np.array([1.0, np.nan, 2.0])))
-    assert np.isnan(peak_to_peak(np.empty(0)))
+def test_peak_to_peak_and_mean_are_the_range_and_the_average():
+    from rotor_diagnostics.core.numeric import peak_to_peak_and_mean
+    assert peak_to_peak_and_mean(np.array([3.0, -2.5, 7.25, 0.0])) == (9.75, 1.9375)
+    assert all(np.isnan(peak_to_peak_and_mean(np.array([1.0, np.nan, 2.0]))))
+    assert all(np.isnan(peak_to_peak_and_mean(np.empty(0))))
+    samples = np.random.default_rng(3).normal(250.0, 40.0, 10_001)
+    ptp, mean = peak_to_peak_and_mean(samples)
+    assert ptp == np.ptp(samples) and mean == pytest.approx(np.mean(samples), rel=1e-14)
