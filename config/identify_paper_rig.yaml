@@ -117,7 +117,7 @@ stages:
     trend_speeds: [[100, 400, 2], [450, 1000, 6], [1100, 1600, 6]]
   # Fine: ±15 % of each range around the coarse best, the paper's 256 steps/rev, longer runs.
   - name: fine
-    maxiter: 5
+    maxiter: 11
     popsize: 2
     shrink: 0.15
     steps_per_rev: 256
@@ -125,3 +125,16 @@ stages:
     keep: 64
     speeds: [[100, 340, 5], [355, 900, 28], [940, 1600, 12]]
     trend_speeds: [[100, 400, 3], [440, 1000, 9], [1050, 1600, 8]]
+  # Final: ±5 % around the fine best at the paper report's run lengths (400 + 160
+  # revolutions, `make paper`), on a grid that holds its 1400 rad/s point (S6). The fine
+  # stage's shorter runs read some threshold and beat points otherwise than `make paper`
+  # does: its best scored 10 agree / 1 partly / 1 disagree there and 7 / 3 / 2 in the report.
+  - name: final
+    maxiter: 2
+    popsize: 2
+    shrink: 0.05
+    steps_per_rev: 256
+    transient: 400
+    keep: 160
+    speeds: [[100, 340, 5], [355, 900, 28], [950, 1600, 14]]
+    trend_speeds: [[100, 400, 3], [440, 1000, 9], [1050, 1600, 12]]

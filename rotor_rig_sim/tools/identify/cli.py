@@ -62,6 +62,9 @@ def main(argv: list[str] | None = None) -> int:
     except StateError as error:
         print(f"identify: error: {error}", file=sys.stderr)
         return 2
+    for name, count in state.dropped.items():
+        print(f"identify: stage {name}'s settings changed: its {count} evaluated candidates are not reused",
+              file=sys.stderr)
     if state.reused:
         print(f"identify: resuming: {state.reused} candidates already evaluated in {state.path}", file=sys.stderr)
     started = time.perf_counter()

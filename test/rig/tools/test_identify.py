@@ -15,7 +15,7 @@ from rotor_rig_sim.tools.identify.evaluate import evaluate_candidate, measure
 from rotor_rig_sim.tools.identify.search import Search
 from rotor_rig_sim.tools.identify.space import IdentifyConfigError, identify_config_from_dict, \
     load_identify_config
-from rotor_rig_sim.tools.identify.state import State, fingerprint
+from rotor_rig_sim.tools.identify.state import Fingerprint, State, candidate_key, fingerprint
 from rotor_rig_sim.tools.identify.target import BASE, RegimeStatement, Target, paper_target, score, \
     target_from_summaries
 
@@ -138,9 +138,26 @@ def test_evaluated_candidates_are_reused_from_the_state_file(tmp_path, known):
 
 def test_a_state_file_of_another_identification_is_not_reused(tmp_path, known):
     config, vector, measured, target = known
-    State(tmp_path, "other").save()
+    State(tmp_path, Fingerprint("other", {})).save()
     with pytest.raises(Exception, match="another identification"):
         State(tmp_path, fingerprint(config, target))
+
+
+def test_a_changed_stage_loses_its_candidates_and_the_others_keep_theirs(tmp_path, known):
+    config, vector, measured, target = known
+    first = config.stages[0]
+    state = State(tmp_path, fingerprint(config, target))
+    state.put(candidate_key(first, vector), vector, {"objective": 0.5})
+    state.save()
+    added = replace(config, stages=(first, replace(first, name="longer", keep=first.keep * 2)))
+    resumed = State(tmp_path, fingerprint(added, target))
+    assert resumed.reused == 1 and not resumed.dropped          # a stage added after: kept
+    resumed.put(candidate_key(added.stages[1], vector), vector, {"objective": 0.4})
+    resumed.save()
+    changed = replace(added, stages=(first, replace(added.stages[1], transient=7)))
+    again = State(tmp_path, fingerprint(changed, target))
+    assert again.reused == 1 and again.dropped == {"longer": 1}
+    assert again.get(candidate_key(first, vector))["objective"] == 0.5
 
 
 def test_a_failed_candidate_scores_the_worst(known):
