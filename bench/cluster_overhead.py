@@ -37,7 +37,7 @@ BIN = Path(sys.executable).parent
 
 
 def sweep(values: np.ndarray, executor=None, **kw):
-    config = load_config("paper_rig.yaml")
+    config = load_config("paper_rig_handtuned.yaml")
     return run_sweep(config, LiveParameters.from_config(config), "omega_rad_s", values,
                      n_transient=kw.get("transient", TRANSIENT), n_keep=kw.get("keep", KEEP),
                      steps_per_rev=STEPS, chunk_points=16, executor=executor)

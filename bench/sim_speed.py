@@ -35,8 +35,11 @@ CASES = [                        # (config, speed r/min, rub clearance or None, 
     ("test_rig.yaml", 1800.0, TIGHT, 45.0, "exp. 1, bar tightened"),
     ("test_rig.yaml", 2000.0, TIGHT, 20.0, "exp. 2, bar tightened"),
     ("test_rig.yaml", 4000.0, TIGHT, 10.0, "whip + rub (exp. 3)"),
-    ("paper_rig.yaml", 300.0 * 30 / math.pi, None, 2.0, "P1"),
-    ("paper_rig.yaml", 700.0 * 30 / math.pi, None, 2.0, "oil whirl + rub"),
+    ("paper_rig_handtuned.yaml", 300.0 * 30 / math.pi, None, 2.0, "P1"),
+    ("paper_rig_handtuned.yaml", 700.0 * 30 / math.pi, None, 2.0, "oil whirl + rub"),
+    ("paper_rig_handtuned.yaml", 1400.0 * 30 / math.pi, None, 2.0, "oil whip + rub"),
+    ("paper_rig.yaml", 480.0 * 30 / math.pi, None, 5.0, "P2, whirl at 1/2X"),
+    ("paper_rig.yaml", 1000.0 * 30 / math.pi, None, 2.0, "oil whirl + rub"),
     ("paper_rig.yaml", 1400.0 * 30 / math.pi, None, 2.0, "oil whip + rub"),
 ]
 
@@ -162,7 +165,7 @@ def baseline(sim: RigSimulator, seconds: float, rtol: float) -> tuple[float, np.
 def main() -> None:
     os.environ.setdefault("NUMBA_NUM_THREADS", "1")
     print("Simulator speed at 10 kHz output, one core (RigSimulator.advance, 20 ms blocks)\n")
-    print(f"{'config':<11}{'r/min':>6}  {'regime':<23}{'x real (wall)':>14}{'x (CPU)':>8}{'error um':>10}"
+    print(f"{'config':<20}{'r/min':>6}  {'regime':<23}{'x real (wall)':>14}{'x (CPU)':>8}{'error um':>10}"
           f"{'solve_ivp x':>12}{'baseline err':>13}")
     rows = []
     for name, rpm, rub, warm_up_s, regime in CASES:
@@ -184,7 +187,7 @@ def main() -> None:
                 break
         ratio = ours / base_speed
         rows.append((ours, ratio, cpu[0]))
-        print(f"{config.name:<11}{rpm:>6.0f}  {regime:<23}{ours:>14.0f}{cpu[0]:>8.0f}{error:>10.4f}{ratio:>12.0f}"
+        print(f"{config.name:<20}{rpm:>6.0f}  {regime:<23}{ours:>14.0f}{cpu[0]:>8.0f}{error:>10.4f}{ratio:>12.0f}"
               f"{base_error:>13.4f}", flush=True)
     worst_rt = min(r[0] for r in rows)
     worst_cpu = min(r[2] for r in rows)

@@ -72,7 +72,7 @@ def timed_sweep(config, live, values: np.ndarray, threads: int) -> tuple[float, 
 
 
 def main() -> None:
-    config = load_config("paper_rig.yaml")
+    config = load_config("paper_rig_handtuned.yaml")
     live = LiveParameters.from_config(config)
     values = np.linspace(100.0, 1600.0, POINTS)
     cores = numba.config.NUMBA_NUM_THREADS

@@ -41,8 +41,8 @@ rigs:
       # only what is specific to test_rig, as config/diagnostics.yaml
       first_natural_hz: 31.0
       rules: {rub_stations: [disk_c]}   # the rub bar is at disk 2 only
-  paper_rig:
-    config: paper_rig.yaml
+  paper_rig_handtuned:
+    config: paper_rig_handtuned.yaml
     # Whip locks near 70 Hz (66.8 Hz at 9000 r/min free, 69-74 Hz at 9000-11000 r/min on the
     # 0.3 mm stator); band +-5 %: 1/2X between 66.5 and 73.5 Hz (7980-8820 r/min) not
     # scored as whirl or whip. Linear threshold from the model: 5685 r/min (595 rad/s).
@@ -200,20 +200,20 @@ scenarios:
   - {name: tr_paper_experiment_3, rig: test_rig, seed: 133, noise_um: [0.5, 3.0],
      scenario: paper_experiment_3, from_rest: true, start: {speed_rpm: 0}}
 
-  # ------------------------------------------------------------ paper_rig, healthy
-  - {name: pr_healthy_1000, rig: paper_rig, seed: 208, noise_um: [0.5, 3.0], healthy: true,
+  # ------------------------------------------------------------ paper_rig_handtuned, healthy
+  - {name: pr_healthy_1000, rig: paper_rig_handtuned, seed: 208, noise_um: [0.5, 3.0], healthy: true,
      start: {speed_rpm: 1000}, end_s: 60}
-  - {name: pr_healthy_2000, rig: paper_rig, seed: 201, noise_um: [0.5, 3.0], healthy: true,
+  - {name: pr_healthy_2000, rig: paper_rig_handtuned, seed: 201, noise_um: [0.5, 3.0], healthy: true,
      start: {speed_rpm: 2000}, end_s: 75}
-  - {name: pr_healthy_3500, rig: paper_rig, seed: 202, noise_um: [0.5, 3.0], healthy: true,
+  - {name: pr_healthy_3500, rig: paper_rig_handtuned, seed: 202, noise_um: [0.5, 3.0], healthy: true,
      start: {speed_rpm: 3500}, end_s: 75}
-  - {name: pr_healthy_4640, rig: paper_rig, seed: 203, noise_um: [0.5, 3.0], healthy: true,
+  - {name: pr_healthy_4640, rig: paper_rig_handtuned, seed: 203, noise_um: [0.5, 3.0], healthy: true,
      description: "at the first bending frequency on rigid supports (77 Hz)",
      start: {speed_rpm: 4640}, end_s: 75}
-  - {name: pr_healthy_5400, rig: paper_rig, seed: 204, noise_um: [0.5, 3.0], healthy: true,
+  - {name: pr_healthy_5400, rig: paper_rig_handtuned, seed: 204, noise_um: [0.5, 3.0], healthy: true,
      description: "just below the whirl threshold (5685 r/min)", start: {speed_rpm: 5400}, end_s: 75}
   - name: pr_runup_5400
-    rig: paper_rig
+    rig: paper_rig_handtuned
     seed: 205
     noise_um: [0.5, 3.0]
     healthy: true
@@ -222,7 +222,7 @@ scenarios:
     steps: [{at_s: 0.0, set: {speed_rpm: 5400, speed_ramp_rpm_per_s: 300}}]
     end_s: 30
   - name: pr_coastdown_5400
-    rig: paper_rig
+    rig: paper_rig_handtuned
     seed: 206
     noise_um: [0.5, 3.0]
     healthy: true
@@ -230,7 +230,7 @@ scenarios:
     steps: [{at_s: 3.0, set: {speed_rpm: 800, speed_ramp_rpm_per_s: 300}}]
     end_s: 25
   - name: pr_eccentricity_sweep_4640
-    rig: paper_rig
+    rig: paper_rig_handtuned
     seed: 207
     noise_um: [0.5, 3.0]
     healthy: true
@@ -238,24 +238,24 @@ scenarios:
     sweep: {parameter: disk2_eccentricity, values: [0.1e-3, 0.2e-3, 0.3e-3], first_at_s: 12, every_s: 12}
     end_s: 48
 
-  # ------------------------------------------------------------ paper_rig, whirl, whip, rub
-  - {name: pr_whirl_6200, rig: paper_rig, seed: 211, noise_um: [0.5, 3.0],
+  # ------------------------------------------------------------ paper_rig_handtuned, whirl, whip, rub
+  - {name: pr_whirl_6200, rig: paper_rig_handtuned, seed: 211, noise_um: [0.5, 3.0],
      description: "whirl clear of a retracted stator (10 mm)",
      start: {speed_rpm: 6200, rub_clearance: 10.0e-3}, end_s: 30}
-  - {name: pr_whirl_light_rub_6500, rig: paper_rig, seed: 212, noise_um: 0.5,
+  - {name: pr_whirl_light_rub_6500, rig: paper_rig_handtuned, seed: 212, noise_um: 0.5,
      description: "whirl touching the 0.3 mm stator now and then",
      start: {speed_rpm: 6500}, end_s: 30}
-  - {name: pr_whirl_rub_7000, rig: paper_rig, seed: 213, noise_um: 0.5,
+  - {name: pr_whirl_rub_7000, rig: paper_rig_handtuned, seed: 213, noise_um: 0.5,
      start: {speed_rpm: 7000}, end_s: 30}
-  - {name: pr_whip_9500, rig: paper_rig, seed: 214, noise_um: [0.5, 3.0],
+  - {name: pr_whip_9500, rig: paper_rig_handtuned, seed: 214, noise_um: [0.5, 3.0],
      description: "whip clear of a retracted stator (10 mm)",
      start: {speed_rpm: 9500, rub_clearance: 10.0e-3}, end_s: 30}
-  - {name: pr_whip_rub_10000, rig: paper_rig, seed: 215, noise_um: [0.5, 3.0],
+  - {name: pr_whip_rub_10000, rig: paper_rig_handtuned, seed: 215, noise_um: [0.5, 3.0],
      start: {speed_rpm: 10000}, end_s: 30}
-  - {name: pr_whip_rub_13000, rig: paper_rig, seed: 216, noise_um: 0.5,
+  - {name: pr_whip_rub_13000, rig: paper_rig_handtuned, seed: 216, noise_um: 0.5,
      start: {speed_rpm: 13000}, end_s: 30}
   - name: pr_runup_10500
-    rig: paper_rig
+    rig: paper_rig_handtuned
     seed: 217
     noise_um: [0.5, 3.0]
     description: run-up from rest through the whirl band into whip with rub on the 0.3 mm stator
@@ -264,7 +264,7 @@ scenarios:
     steps: [{at_s: 0.0, set: {speed_rpm: 10500, speed_ramp_rpm_per_s: 400}}]
     end_s: 36
   - name: pr_stator_tightened_10000
-    rig: paper_rig
+    rig: paper_rig_handtuned
     seed: 218
     noise_um: 0.5
     description: whip clear of the stator at 1 mm, stator brought in to 0.3 mm at 15 s
@@ -272,7 +272,7 @@ scenarios:
     steps: [{at_s: 15.0, set: {rub_clearance: 0.3e-3}}]
     end_s: 35
   - name: pr_stator_stiffness_sweep
-    rig: paper_rig
+    rig: paper_rig_handtuned
     seed: 219
     noise_um: 0.5
     description: whip with rub at 10000 r/min, stator stiffness stepped

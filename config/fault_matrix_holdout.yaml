@@ -25,7 +25,7 @@ name: fault_matrix_holdout
 description: >-
   Held-out matrix (never tuned on): other seeds, probe noise 0.2-5 um, other rates,
   unbalance and rub-bar positions, rig variants (shaft stiffness, masses, clearance,
-  viscosity, unbalance phase) and probe faults, on test_rig and paper_rig.
+  viscosity, unbalance phase) and probe faults, on test_rig and paper_rig_handtuned.
 grace_revolutions: 64
 block_samples: 200
 
@@ -99,8 +99,8 @@ rigs:
     diagnostics:
       first_natural_hz: 31.0
       rules: {rub_stations: [disk_c]}
-  paper_rig:
-    config: paper_rig.yaml
+  paper_rig_handtuned:
+    config: paper_rig_handtuned.yaml
     lock_hz: 70.0
     lock_band: 0.05
     subsync_min_fraction: 0.02
@@ -108,8 +108,8 @@ rigs:
     diagnostics:
       first_natural_hz: 70.0
       rules: {rub_stations: [disk_c], rub_min_1x_um: 5.0}
-  paper_rig_thin_oil:      # oil viscosity 10 % lower
-    config: paper_rig.yaml
+  paper_rig_handtuned_thin_oil:      # oil viscosity 10 % lower
+    config: paper_rig_handtuned.yaml
     variant: {bearing: {viscosity_pa_s: 0.02745}}
     lock_hz: 70.0
     lock_band: 0.05
@@ -296,15 +296,15 @@ scenarios:
     start: {speed_rpm: 2100, rub_clearance: 10.0e-3}
     steps: [{at_s: 10.0, set: {probe_fault_channel: 6, probe_fault_kind: 1}}]
     end_s: 40
-  # ---------------------------------------------------------------- paper_rig
-  - {name: ho_pr_healthy_1500, rig: paper_rig, seed: 401, noise_um: [0.2, 2.0], healthy: true,
+  # ---------------------------------------------------------------- paper_rig_handtuned
+  - {name: ho_pr_healthy_1500, rig: paper_rig_handtuned, seed: 401, noise_um: [0.2, 2.0], healthy: true,
      start: {speed_rpm: 1500}, end_s: 100}
-  - {name: ho_pr_healthy_3000, rig: paper_rig, seed: 402, noise_um: [1.0, 5.0], healthy: true,
+  - {name: ho_pr_healthy_3000, rig: paper_rig_handtuned, seed: 402, noise_um: [1.0, 5.0], healthy: true,
      start: {speed_rpm: 3000}, end_s: 100}
-  - {name: ho_pr_healthy_5000, rig: paper_rig, seed: 403, noise_um: 1.0, healthy: true,
+  - {name: ho_pr_healthy_5000, rig: paper_rig_handtuned, seed: 403, noise_um: 1.0, healthy: true,
      start: {speed_rpm: 5000}, end_s: 75}
   - name: ho_pr_runup_5200
-    rig: paper_rig
+    rig: paper_rig_handtuned
     seed: 404
     noise_um: [0.2, 2.0]
     healthy: true
@@ -312,15 +312,15 @@ scenarios:
     start: {speed_rpm: 0}
     steps: [{at_s: 0.0, set: {speed_rpm: 5200, speed_ramp_rpm_per_s: 200}}]
     end_s: 35
-  - {name: ho_pr_whirl_6000, rig: paper_rig, seed: 411, noise_um: [0.2, 2.0],
+  - {name: ho_pr_whirl_6000, rig: paper_rig_handtuned, seed: 411, noise_um: [0.2, 2.0],
      start: {speed_rpm: 6000, rub_clearance: 10.0e-3}, end_s: 30}
-  - {name: ho_pr_whirl_rub_6800, rig: paper_rig, seed: 412, noise_um: 1.0,
+  - {name: ho_pr_whirl_rub_6800, rig: paper_rig_handtuned, seed: 412, noise_um: 1.0,
      start: {speed_rpm: 6800}, end_s: 30}
-  - {name: ho_pr_whip_10500, rig: paper_rig, seed: 413, noise_um: [1.0, 5.0],
+  - {name: ho_pr_whip_10500, rig: paper_rig_handtuned, seed: 413, noise_um: [1.0, 5.0],
      start: {speed_rpm: 10500, rub_clearance: 10.0e-3}, end_s: 30}
-  - {name: ho_pr_whip_rub_11500, rig: paper_rig, seed: 414, noise_um: 2.0,
+  - {name: ho_pr_whip_rub_11500, rig: paper_rig_handtuned, seed: 414, noise_um: 2.0,
      start: {speed_rpm: 11500}, end_s: 30}
-  - {name: ho_pr_thin_oil_whirl_6400, rig: paper_rig_thin_oil, seed: 415, noise_um: 1.0,
+  - {name: ho_pr_thin_oil_whirl_6400, rig: paper_rig_handtuned_thin_oil, seed: 415, noise_um: 1.0,
      start: {speed_rpm: 6400, rub_clearance: 10.0e-3}, end_s: 30}
-  - {name: ho_pr_thin_oil_healthy_4000, rig: paper_rig_thin_oil, seed: 416, noise_um: 1.0,
+  - {name: ho_pr_thin_oil_healthy_4000, rig: paper_rig_handtuned_thin_oil, seed: 416, noise_um: 1.0,
      healthy: true, start: {speed_rpm: 4000}, end_s: 75}

@@ -4,7 +4,9 @@
 # Table 1 with everything else is not available. The parameters below are searched, each within
 # the physical range stated next to it; values not listed here come from `rig`. A parameter with
 # low == high is held there. Bounds are checked on loading (each must make a valid rig).
-rig: paper_rig.yaml
+# The search starts from the hand-tuned rig (its population holds it); its result is
+# config/paper_rig.yaml.
+rig: paper_rig_handtuned.yaml
 seed: 9
 parameters:
   mass_journal_a:
@@ -138,3 +140,14 @@ stages:
     keep: 160
     speeds: [[100, 340, 5], [355, 900, 28], [950, 1600, 14]]
     trend_speeds: [[100, 400, 3], [440, 1000, 9], [1050, 1600, 12]]
+  # Report: not a search. The final stage's 6 best are run at `make paper`'s own settings
+  # (301 speeds per case) and judged by its verdicts; the one with most "agree", then fewest
+  # "disagree", then the lowest objective, is the result. On the final stage's 50 rad/s grid
+  # a threshold near a verdict's limit reads on either side of it (the final best: 9 agree
+  # there, 8 in the report; the fifth best: 9 in the report).
+  - name: report
+    select: 6
+    steps_per_rev: 256
+    transient: 400
+    keep: 160
+    speeds: [[100, 1600, 301]]

@@ -1,51 +1,63 @@
 # The rig at the scale of the source paper's simulations (speeds up to 1600 rad/s).
 #
-# The paper's Table 1 is not available, so the values below were tuned with this package's
-# linear analysis (rotor_rig_sim.core.linear) to reproduce the trends the paper reports for
-# b3 = 0.1 mm, Kc = 7e6 N/m: period-1 motion at low speed, a forward ~0.47X oil whirl in a
-# middle band (from ~600 rad/s), oil whip above ~1000 rad/s locked near the first natural
-# frequency (~440-500 rad/s) while 1X keeps rising, and rub at the large whip amplitudes.
+# The paper (Nonlinear Dynamics 2016) gives b3 (0.1/0.2/0.3 mm) and Kc (7e6/9e6/1.1e7 N/m);
+# its Table 1 with everything else is not available. The values marked "identified" come
+# from the parameter identification of issue 9 (`make identify`,
+# config/identify_paper_rig.yaml: seeded differential evolution, coarse to fine, over the
+# physical bounds quoted with each value, scored against the paper's statements S1-S12 with
+# the whip lock S5 weighted 3; docs/identification.md has the budget, the objective's
+# breakdown and the bands reached). Objective 0.438 for the former hand-tuned rig (kept as
+# config/paper_rig_handtuned.yaml), 0.130 for this one. Values are rounded to 4 digits.
+# What it shows at b3 = 0.1 mm, Kc = 7e6 N/m: period-1 motion up to ~416 rad/s, then a
+# period-2 band to ~860 rad/s (oil whirl locked at exactly 1/2X), quasi-periodic whirl once
+# disk 2 reaches its stator (~880 rad/s), and oil whip from ~1360 rad/s locked near the
+# first natural frequency (111 Hz on rigid supports) while 1X keeps rising.
 # Run `.venv/bin/python -m rotor_rig_sim.core.linear config/paper_rig.yaml` for its modes.
 name: paper_rig
 description: >-
   Asymmetric double-disk rotor on two short oil-film bearings, at the scale of the
-  paper's simulations (Nonlinear Dynamics 2016).
+  paper's simulations (Nonlinear Dynamics 2016); parameters identified against its statements.
 stations:
-  # A: bearing-1 journal, B: disk 1, C: disk 2, D: bearing-2 journal.
-  # Journals carry the lumped shaft mass near the bearings; disk 1 is heavy, disk 2 light
-  # (m2 != m3: the asymmetry of the paper). A light unbalanced disk keeps the unbalance
-  # force below the rotor weight in the whirl band, as on a real machine.
-  mass_kg: [8.0, 30.0, 6.0, 8.0]
-  # Structural and support damping per station; small against the oil film's.
-  damping_n_s_per_m: [500.0, 1000.0, 1000.0, 500.0]
+  # A: bearing-1 journal, B: disk 1, C: disk 2, D: bearing-2 journal (m2 != m3: the paper's
+  # asymmetry). Journals carry the lumped shaft mass near the bearings.
+  # A: identified, bounds 2-20 kg (a 40-80 mm steel shaft, 0.1-0.4 m of it)
+  # B (disk 1): identified, bounds 5-60 kg (steel disk, 200-400 mm diameter, 20-60 mm thick)
+  # C (disk 2, the unbalanced one that rubs): identified, bounds 2-40 kg
+  # D: identified, bounds 2-20 kg
+  mass_kg: [14.06, 17.22, 24.3, 9.612]
+  # Structural and support damping per station, small against the oil film's: journals
+  # (A, D) and disks (B, C) share one value each, both identified within 50-3000 N s/m.
+  damping_n_s_per_m: [269.4, 457.3, 457.3, 269.4]
 shaft:
-  # Steel, 50 mm diameter. k1 = 3EI/l1^3, k2 = 12EI/l2^3, k3 = 3EI/l3^3 (paper Eq. 6),
-  # about 5e6 N/m each: first bending frequency on rigid supports 486 rad/s (77 Hz).
-  youngs_modulus_pa: 2.1e11
-  segments:
-    - {diameter_m: 0.05, length_m: 0.338}   # A-B
-    - {diameter_m: 0.05, length_m: 0.537}   # B-C
-    - {diameter_m: 0.05, length_m: 0.338}   # C-D
+  # k1 = 3EI/l1^3, k2 = 12EI/l2^3, k3 = 3EI/l3^3 (paper Eq. 6), identified directly within
+  # 1e6-3e7 N/m each. For steel (E = 2.1e11 Pa) over segments of 0.338/0.537/0.338 m they
+  # are a stepped shaft of 58/77/62 mm diameter. First bending frequency on rigid
+  # supports 111 Hz (695 rad/s).
+  stiffness_n_per_m: [8.891e6, 2.746e7, 1.164e7]
 bearing:
-  # D = 80 mm, L/D = 0.5 (the limit of short-bearing validity), C/R = 0.005, oil of
-  # ISO VG 32 at about 40 degC. The clearance sets the whirl threshold (about 2.7 sqrt(g/C)
-  # for this gravity-loaded short bearing); the oil and size set the eccentricity there.
-  radius_m: 0.04
-  length_m: 0.04
-  clearance_m: 0.2e-3
-  viscosity_pa_s: 0.0305
-  contact_eccentricity_ratio: 0.95
-  contact_stiffness_n_per_m: 5.0e8   # journal-to-shell contact; journal mode ~7900 rad/s
+  # radius R: identified, bounds 15-60 mm (30-120 mm journals)
+  radius_m: 0.05846
+  # L/D = 0.358: identified, bounds 0.2-0.5 (0.5 is the limit of short-bearing theory)
+  length_m: 0.04184
+  # radial clearance C (C/R = 5.19 per mille): identified, bounds 0.08-0.4 mm
+  clearance_m: 0.3032e-3
+  # oil viscosity (about ISO VG 68-100 at 40 degC): identified, bounds 5-100 mPa s
+  viscosity_pa_s: 0.08378
+  contact_eccentricity_ratio: 0.95   # the model's journal-to-shell contact (design/model.md), not searched
+  contact_stiffness_n_per_m: 5.0e8   # idem
 rub:
-  # A stator at disk 2 only, 0.3 mm from the bearing centre line: whirl orbits stay clear,
-  # whip orbits reach it.
-  clearance_m: {disk_b: null, disk_c: 0.3e-3}
-  stator_stiffness_n_per_m: 7.0e6    # Kc of the paper
-  friction: 0.1
-  disk_radius_m: 0.15   # 300 mm disk: sets the sliding speed at the contact
+  # A stator at disk 2 only; its clearance delta from the bearing centre line:
+  # identified, bounds 0.05-0.6 mm
+  clearance_m: {disk_b: null, disk_c: 0.4784e-3}
+  stator_stiffness_n_per_m: 7.0e6    # Kc of the paper (its base case; 9e6 and 1.1e7 in its study)
+  # Coulomb friction: identified, bounds 0.05-0.3 (lubricated to dry steel on steel); it
+  # ends near the dry end
+  friction: 0.2891
+  disk_radius_m: 0.15   # 300 mm disk: sets the sliding speed at the contact (textbook size, not searched)
 unbalance:
   # b3 = 0.1 mm is the paper's base case (0.2 and 0.3 mm in its study); disk 1 balanced.
   eccentricity_m: {disk_b: 0.0, disk_c: 0.1e-3}
+  # phase held at 0: with disk 1 balanced it only shifts the time origin (not searched)
   phase_deg: {disk_b: 0.0, disk_c: 0.0}
 probes:
   sample_rate_hz: 10000.0

@@ -1,7 +1,7 @@
 """Bogacki–Shampine 3(2): a cheaper explicit stepper for stability-bound motion.
 
 Where a journal's squeeze film puts a large real eigenvalue in the equations (oil whip at
-paper_rig's 1400 rad/s), explicit steps are limited by stability, not accuracy. BS3 takes
+paper_rig_handtuned's 1400 rad/s), explicit steps are limited by stability, not accuracy. BS3 takes
 three new right-hand sides per step (FSAL) for a real-axis stability interval of ≈ 2.5,
 against DP5's six for ≈ 3.3: about 1.5× more step length per right-hand side. Same
 interface, error norm and sampling as `integrator.integrate_samples`; samples between steps
@@ -29,7 +29,7 @@ BS_ALPHA = 1.0 / 3.0 - 0.75 * PI_BETA   # PI control for a local error of order 
 # per unit of local tolerance is larger than DP5's, and at the full tolerance the periodic
 # regimes miss test_sim_accuracy's pointwise bar (1.35e-7 m against 1e-7 at test_rig
 # 2000 r/min, bar tightened). Where BS3 is chosen, steps are bound by stability, so this
-# costs little (5 % more steps at paper_rig's 1400 rad/s).
+# costs little (5 % more steps at paper_rig_handtuned's 1400 rad/s).
 BS_TOLERANCE_SCALE = 0.5
 
 

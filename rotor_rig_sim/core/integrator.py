@@ -38,7 +38,7 @@ D1, D3, D4, D5, D6, D7 = (-12715105075.0 / 11282082432.0, 87487479700.0 / 327004
                           -1453857185.0 / 822651844.0, 69997945.0 / 29380423.0)
 
 MIN_STEP_S = 1e-10
-# DP5 PI step control: err^(−α) · err_old^β. At paper_rig's stability-bound whip (1400 rad/s)
+# DP5 PI step control: err^(−α) · err_old^β. At paper_rig_handtuned's stability-bound whip (1400 rad/s)
 # β = 0.06 takes 5.8 % fewer steps than 0.08 with no rejections; 0.04 (Hairer's) 7.7 %,
 # but it multiplies the smooth 1X regime's rejections by 5.6 (0.06: by 2.8, +3 % work).
 PI_BETA = 0.06

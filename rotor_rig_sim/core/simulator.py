@@ -394,7 +394,7 @@ class RigSimulator:
         wins by 10–25× when a journal orbits near the shell and its squeeze film makes the
         equations stiff (oil whirl and whip at high eccentricity); explicit BS3(2) wins
         where explicit steps are bound by stability, not accuracy, but the film is not
-        stiff enough for ROS34PW2 (paper_rig's whip at 1400 rad/s, test_rig's 1X at
+        stiff enough for ROS34PW2 (paper_rig_handtuned's whip at 1400 rad/s, test_rig's 1X at
         1500–1800 r/min: 1.2× faster than DP5).
         """
         self._blocks_since_probe += 1

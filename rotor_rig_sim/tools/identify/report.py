@@ -69,4 +69,4 @@ def values_table(config: IdentifyConfig, before: np.ndarray, after: np.ndarray) 
 def rig_yaml(config: IdentifyConfig, vector: np.ndarray) -> str:
     header = ("# paper_rig as identified by `python -m rotor_rig_sim.tools.identify`; bounds and origins in\n"
               "# config/identify_paper_rig.yaml. Copy values into config/paper_rig.yaml with their comments.\n")
-    return header + yaml.safe_dump(config.rig_dict(vector), sort_keys=False)
+    return header + yaml.safe_dump({**config.rig_dict(vector), "name": "paper_rig"}, sort_keys=False)

@@ -3,7 +3,10 @@
 The first stage searches the full physical bounds with short runs on a coarse speed grid,
 starting from a population that holds the base rig; each later stage searches a box of
 ± shrink × (high − low) around the best so far (within the bounds), with longer runs on a
-finer grid, its population holding that best. Each generation's candidates go to the
+finer grid, its population holding that best. A selection stage (`select: N`) searches
+nothing: it runs the previous stage's N best candidates at the report's own settings and
+keeps the one with the best verdicts (`report_rank`), since a stage's coarser grid can read
+a threshold on either side of a verdict's limit. Each generation's candidates go to the
 executor as one batch (`workers=`, `updating="deferred"`), already-evaluated ones are read
 from the state file (`state`), and every batch is saved before the next.
 """
@@ -114,14 +117,45 @@ class Search:
         self.state.save()
         return StageResult(stage, vector, float(best["objective"]), counter[0], best)
 
+    def run_select(self, stage: Stage, previous: Stage) -> StageResult:
+        """The previous stage's `stage.select` best candidates, run at `stage`'s settings with
+        the report's verdicts; the best by `report_rank`."""
+        prefix = previous.name + "|"
+        ranked = sorted((v for k, v in self.state.candidates.items()
+                         if k.startswith(prefix) and not k.endswith("|verdicts")),   # not the report's rerun
+                        key=lambda v: v["objective"])[:stage.select]
+        vectors = [np.array(v["vector"]) for v in ranked]
+        self.log(f"stage {stage.name}: the {len(vectors)} best of {previous.name}, judged by the report's verdicts at "
+                 f"{stage.grid().size} + 4 × {stage.grid(trend=True).size} speeds, {stage.transient}+{stage.keep} "
+                 f"revolutions at {stage.steps_per_rev} steps")
+        line = ProgressLine(f"candidates ({stage.name})", resumable=True) if self.progress else None
+        results = self.evaluate(stage, vectors, with_verdicts=True, line=line, counter=[0, len(vectors)])
+        best = min(range(len(results)), key=lambda i: report_rank(results[i]))
+        self.state.stages[stage.name] = {"objective": results[best]["objective"], "evaluated": len(vectors),
+                                         "ranks": [list(report_rank(r)) for r in results], "chosen": best}
+        self.state.save()
+        return StageResult(stage, vectors[best], float(results[best]["objective"]), len(vectors), results[best])
+
     def run(self) -> list[StageResult]:
         start = self.config.start_vector()
         results = []
         for stage in self.config.stages:
-            result = self.run_stage(stage, start)
+            if stage.select:
+                if not results:
+                    raise ValueError(f"stage {stage.name}: a selection stage needs a search stage before it")
+                result = self.run_select(stage, results[-1].stage)
+            else:
+                result = self.run_stage(stage, start)
             results.append(result)
             start = result.vector
         return results
+
+
+def report_rank(result: dict) -> tuple[int, int, float]:
+    """Sort key of a candidate judged by the report: most "agree", then fewest "disagree",
+    then the lowest objective."""
+    verdicts = [row["verdict"] for row in result.get("verdicts") or []]
+    return -verdicts.count("agree"), verdicts.count("disagree"), float(result["objective"])
 
 
 def _never_called(x):  # pragma: no cover - `workers` evaluates every candidate

@@ -58,6 +58,7 @@ class Stage:
     trend_speeds: tuple[tuple[float, float, int], ...]
     shrink: float | None = None     # bounds: best ± shrink × (high − low); None: the full bounds
     trends: bool = True             # also run the b3/Kc cases (S7–S12)
+    select: int = 0                 # not a search: the previous stage's best `select`, judged by the report
 
     def grid(self, trend: bool = False) -> np.ndarray:
         return speed_grid(self.trend_speeds if trend else self.speeds)
@@ -191,7 +192,7 @@ def _stage(data: Any, where: str) -> Stage:
     if not isinstance(data, dict):
         raise IdentifyConfigError(f"{where}: expected a mapping")
     known = {"name", "maxiter", "popsize", "steps_per_rev", "transient", "keep", "speeds", "trend_speeds",
-             "shrink", "trends"}
+             "shrink", "trends", "select"}
     unknown = set(data) - known
     if unknown:
         raise IdentifyConfigError(f"{where}: unknown key(s) {', '.join(sorted(unknown))}")
@@ -199,16 +200,17 @@ def _stage(data: Any, where: str) -> Stage:
     if steps % 32:
         raise IdentifyConfigError(f"{where}.steps_per_rev = {steps}: must be a multiple of 32 (32 samples/rev)")
     shrink = data.get("shrink")
+    select = int(_number(data, "select", where, 0, 100, 0))
     return Stage(name=str(data.get("name", where)),
-                 maxiter=int(_number(data, "maxiter", where, 0, 1000)),
-                 popsize=int(_number(data, "popsize", where, 1, 100)),
+                 maxiter=int(_number(data, "maxiter", where, 0, 1000, 0 if select else None)),
+                 popsize=int(_number(data, "popsize", where, 1, 100, 1 if select else None)),
                  steps_per_rev=steps,
                  transient=int(_number(data, "transient", where, 0, 10000)),
                  keep=int(_number(data, "keep", where, 32, 10000)),
                  speeds=_segments(data.get("speeds"), f"{where}.speeds"),
                  trend_speeds=_segments(data.get("trend_speeds", data.get("speeds")), f"{where}.trend_speeds"),
                  shrink=None if shrink is None else _number(data, "shrink", where, 0.001, 1.0),
-                 trends=bool(data.get("trends", True)))
+                 trends=bool(data.get("trends", True)), select=select)
 
 
 def _parameter(name: str, data: Any, rig: dict) -> Parameter:

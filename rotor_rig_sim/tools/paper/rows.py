@@ -44,7 +44,7 @@ def simulation_rows(ctx: Context) -> list[Row]:
                     verdict_by_error(relative(p1, 418.0)),
                     f"P1 ends where the oil film loses stability (linear threshold {rad_s_text(ctx.paper_threshold)}), "
                     "not at a rub-induced bifurcation; the paper's rig parameters (its Table 1) are not "
-                    "available, and paper_rig was tuned to put the whirl onset near 600 rad/s."))
+                    "available, and paper_rig's are identified against its statements (docs/identification.md)."))
     # S2/S3 — period doubling. Rule: a Pn band (n > 1) of ≥ 2 points in 400–900 rad/s is needed.
     window = [b for b in base.bands if b.end >= 400.0 and b.start <= 900.0]
     doubled = [b for b in window if b.label in ("P2", "P4", "P8") and b.points >= 2]

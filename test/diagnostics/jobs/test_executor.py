@@ -88,7 +88,7 @@ def cluster(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Cluster]:
 
 
 def _sweep(executor=None, output_dir=None, progress=None):
-    config = load_config("paper_rig.yaml")
+    config = load_config("paper_rig_handtuned.yaml")
     return run_sweep(config, LiveParameters.from_config(config), "omega_rad_s", SWEEP_SPEEDS,
                      n_transient=60, n_keep=24, steps_per_rev=128, samples_per_rev=16,
                      chunk_points=2, output_dir=output_dir, progress=progress,

@@ -35,48 +35,89 @@ def lines(result, point, station="disk_c"):
 
 
 @pytest.fixture(scope="module")
+def handtuned_rig():
+    return load_config("paper_rig_handtuned.yaml")
+
+
+@pytest.fixture(scope="module")
+def handtuned_sweep(handtuned_rig):
+    omegas = np.array([300.0, 750.0, 1200.0, 1400.0, 1600.0])
+    return run_sweep(handtuned_rig, LiveParameters.from_config(handtuned_rig), "omega_rad_s", omegas,
+                     n_transient=150, n_keep=64)
+
+
+def test_handtuned_rig_is_asymmetric(handtuned_rig):
+    assert handtuned_rig.mass_kg[1] != handtuned_rig.mass_kg[2]
+
+
+def test_handtuned_rig_period_one_at_low_speed(handtuned_rig, handtuned_sweep):
+    ix, iy = handtuned_sweep.station_columns("disk_c")
+    section = handtuned_sweep.poincare_m[0][:, [ix, iy]]
+    assert np.ptp(section, axis=0).max() < 0.01 * handtuned_rig.bearing.clearance_m
+
+
+def test_handtuned_rig_forward_half_speed_whirl_in_the_middle_band(handtuned_sweep):
+    one_x, f_sub, a_sub = lines(handtuned_sweep, 1)
+    ratio = f_sub / (750.0 / (2 * math.pi))
+    assert 0.42 < ratio < 0.5
+    assert a_sub > 2 * one_x
+
+
+def test_handtuned_rig_whip_locks_near_the_first_natural_frequency_while_1x_rises(handtuned_rig, handtuned_sweep):
+    first_hz = linear.rigid_support_frequencies_hz(handtuned_rig)[0]
+    whip = [lines(handtuned_sweep, j) for j in (2, 3, 4)]
+    frequencies = np.array([w[1] for w in whip])
+    assert np.all(np.abs(frequencies / first_hz - 1.0) < 0.12)
+    assert np.ptp(frequencies) / frequencies.mean() < 0.1          # locked in Hz …
+    assert np.all(frequencies / (handtuned_sweep.omega_rad_s[2:] / (2 * math.pi)) < 0.42)   # … ratio falls
+    assert whip[2][0] > whip[0][0]                                   # 1X keeps rising
+
+
+def test_handtuned_rig_whip_reaches_the_stator(handtuned_rig, handtuned_sweep):
+    ix, iy = handtuned_sweep.station_columns("disk_c")
+    radius = np.hypot(handtuned_sweep.history_m[3, :, ix], handtuned_sweep.history_m[3, :, iy])
+    assert radius.max() > handtuned_rig.rub.clearance_m["disk_c"]
+
+
+# paper_rig as identified against the paper's statements (docs/identification.md): the
+# references are the paper's bands and the linear analysis, not the identification's output.
+@pytest.fixture(scope="module")
 def paper_rig():
     return load_config("paper_rig.yaml")
 
 
 @pytest.fixture(scope="module")
 def paper_sweep(paper_rig):
-    omegas = np.array([300.0, 750.0, 1200.0, 1400.0, 1600.0])
+    omegas = np.array([300.0, 480.0, 1450.0, 1600.0])
     return run_sweep(paper_rig, LiveParameters.from_config(paper_rig), "omega_rad_s", omegas,
-                     n_transient=150, n_keep=64)
+                     n_transient=400, n_keep=64)
 
 
-def test_paper_rig_is_asymmetric(paper_rig):
-    assert paper_rig.mass_kg[1] != paper_rig.mass_kg[2]
-
-
-def test_paper_rig_period_one_at_low_speed(paper_rig, paper_sweep):
+def test_paper_rig_period_one_below_the_papers_418_rad_s(paper_rig, paper_sweep):
     ix, iy = paper_sweep.station_columns("disk_c")
     section = paper_sweep.poincare_m[0][:, [ix, iy]]
     assert np.ptp(section, axis=0).max() < 0.01 * paper_rig.bearing.clearance_m
 
 
-def test_paper_rig_forward_half_speed_whirl_in_the_middle_band(paper_sweep):
-    one_x, f_sub, a_sub = lines(paper_sweep, 1)
-    ratio = f_sub / (750.0 / (2 * math.pi))
-    assert 0.42 < ratio < 0.5
-    assert a_sub > 2 * one_x
-
-
-def test_paper_rig_whip_locks_near_the_first_natural_frequency_while_1x_rises(paper_rig, paper_sweep):
-    first_hz = linear.rigid_support_frequencies_hz(paper_rig)[0]
-    whip = [lines(paper_sweep, j) for j in (2, 3, 4)]
-    frequencies = np.array([w[1] for w in whip])
-    assert np.all(np.abs(frequencies / first_hz - 1.0) < 0.12)
-    assert np.ptp(frequencies) / frequencies.mean() < 0.1          # locked in Hz …
-    assert np.all(frequencies / (paper_sweep.omega_rad_s[2:] / (2 * math.pi)) < 0.42)   # … ratio falls
-    assert whip[2][0] > whip[0][0]                                   # 1X keeps rising
-
-
-def test_paper_rig_whip_reaches_the_stator(paper_rig, paper_sweep):
+def test_paper_rig_period_two_at_half_speed_inside_the_papers_418_520_band(paper_rig, paper_sweep):
     ix, iy = paper_sweep.station_columns("disk_c")
-    radius = np.hypot(paper_sweep.history_m[3, :, ix], paper_sweep.history_m[3, :, iy])
-    assert radius.max() > paper_rig.rub.clearance_m["disk_c"]
+    section = paper_sweep.poincare_m[1][:, [ix, iy]]
+    every_other = np.abs(section[2:] - section[:-2]).max()
+    neighbours = np.abs(section[1:] - section[:-1]).max()
+    assert every_other < 0.01 * neighbours                  # two points: P2
+    one_x, f_sub, a_sub = lines(paper_sweep, 1)
+    assert f_sub / (480.0 / (2 * math.pi)) == pytest.approx(0.5, abs=0.01)
+    assert a_sub > one_x                                      # the ½X whirl, not 1X, dominates
+
+
+def test_paper_rig_whip_locks_near_the_first_natural_frequency_and_rubs_the_stator(paper_rig, paper_sweep):
+    first_hz = linear.rigid_support_frequencies_hz(paper_rig)[0]
+    frequencies = np.array([lines(paper_sweep, j)[1] for j in (2, 3)])
+    assert np.all(np.abs(frequencies / first_hz - 1.0) < 0.12)
+    assert np.ptp(frequencies) / frequencies.mean() < 0.05     # speed up 10 %, the line stays
+    ix, iy = paper_sweep.station_columns("disk_c")
+    radius = np.hypot(paper_sweep.history_m[2:, :, ix], paper_sweep.history_m[2:, :, iy])
+    assert radius.max() > paper_rig.rub.clearance_m["disk_c"]    # the whip rubs
 
 
 @pytest.fixture(scope="module")

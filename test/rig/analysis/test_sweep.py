@@ -143,7 +143,7 @@ def test_a_line_that_follows_half_speed_is_whirl_and_a_locked_one_is_whip():
 
 @pytest.fixture(scope="module")
 def paper_rig():
-    return load_config("paper_rig.yaml")
+    return load_config("paper_rig_handtuned.yaml")
 
 
 @pytest.fixture(scope="module")
@@ -178,7 +178,7 @@ def test_save_and_load_round_trip(tmp_path, small_sweep):
     loaded = SweepResult.load(tmp_path)
     for name in ("values", "omega_rad_s", "poincare_m", "history_m"):
         assert np.array_equal(getattr(loaded, name), getattr(small_sweep, name))
-    assert (loaded.parameter, loaded.samples_per_rev, loaded.config_name) == ("omega_rad_s", 16, "paper_rig")
+    assert (loaded.parameter, loaded.samples_per_rev, loaded.config_name) == ("omega_rad_s", 16, "paper_rig_handtuned")
     assert loaded.clearance_m == small_sweep.clearance_m
     assert [b.label for b in loaded.regime_bands()] == [b.label for b in small_sweep.regime_bands()]
 

@@ -34,9 +34,9 @@ REGIMES = [   # (rig, r/min, rub clearance after settling or None, settle s, exp
     ("test_rig.yaml", 1800.0, TIGHT, 45.0, "periodic"),        # bar tightened: whirl gone
     ("test_rig.yaml", 2000.0, TIGHT, 20.0, "periodic"),
     ("test_rig.yaml", 4000.0, TIGHT, 10.0, "quasi"),           # whip stays, with rub
-    ("paper_rig.yaml", 300.0 * RAD_S, None, 1.0, "periodic"),  # P1
-    ("paper_rig.yaml", 700.0 * RAD_S, None, 3.0, "quasi"),     # whirl with rub
-    ("paper_rig.yaml", 1400.0 * RAD_S, None, 3.0, "quasi"),    # whip with rub
+    ("paper_rig_handtuned.yaml", 300.0 * RAD_S, None, 1.0, "periodic"),  # P1
+    ("paper_rig_handtuned.yaml", 700.0 * RAD_S, None, 3.0, "quasi"),     # whirl with rub
+    ("paper_rig_handtuned.yaml", 1400.0 * RAD_S, None, 3.0, "quasi"),    # whip with rub
 ]
 
 

@@ -21,7 +21,7 @@ def rejected(data: dict) -> str:
     return str(info.value)
 
 
-@pytest.mark.parametrize("name", ["test_rig.yaml", "paper_rig.yaml"])
+@pytest.mark.parametrize("name", ["test_rig.yaml", "paper_rig.yaml", "paper_rig_handtuned.yaml"])
 def test_shipped_configurations_load_and_are_asymmetric(name):
     config = load_config(name)
     k1, _, k3 = config.shaft_stiffness_n_per_m

@@ -18,7 +18,7 @@ from rotor_rig_sim.analysis.sweep import point_parameters, run_sweep
 
 @pytest.fixture(scope="module")
 def paper_rig():
-    return load_config("paper_rig.yaml")
+    return load_config("paper_rig_handtuned.yaml")
 
 
 @pytest.fixture(scope="module")
@@ -113,7 +113,7 @@ def test_linear_stability_threshold_separates_decay_from_growth(paper_rig):
 
 @pytest.mark.parametrize("rig, speed_rpm, settle_s", [("test_rig.yaml", 1800.0, 0.0),
                                                       ("test_rig.yaml", 1800.0, 45.0),
-                                                      ("paper_rig.yaml", 2865.0, 1.0)])
+                                                      ("paper_rig_handtuned.yaml", 2865.0, 1.0)])
 def test_halving_the_step_changes_a_one_second_response_by_less_than_a_thousandth_of_c(
         rig, speed_rpm, settle_s):
     """Tolerance / 32 halves a DP5 step (local error ∝ h⁵); the shipped tolerance is checked.

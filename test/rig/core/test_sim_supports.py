@@ -55,7 +55,7 @@ def rejected(data: dict) -> str:
 # --- configuration ------------------------------------------------------------------------
 
 def test_without_a_supports_section_both_supports_are_oil_film_bearings():
-    config = load_config("paper_rig.yaml")
+    config = load_config("paper_rig_handtuned.yaml")
     assert [s.kind for s in config.supports] == ["oil_film", "oil_film"]
     assert config.oil_film_supports() == (0, 3)
     assert np.array_equal(config.external_loads_n(), np.zeros((4, 2)))

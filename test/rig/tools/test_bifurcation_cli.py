@@ -21,7 +21,7 @@ def run_cli(*args, timeout=240):
 @pytest.fixture(scope="module")
 def speed_run(tmp_path_factory):
     out = tmp_path_factory.mktemp("speed")
-    args = ["paper_rig.yaml", "--from", "300", "--to", "1100", "--points", "3", *TINY,
+    args = ["paper_rig_handtuned.yaml", "--from", "300", "--to", "1100", "--points", "3", *TINY,
             "--points-figure", "300,1100", "--output", str(out)]
     first = run_cli(*args)
     second = run_cli(*args, "--no-plots")
@@ -53,7 +53,7 @@ def test_running_the_same_command_again_reuses_the_finished_points(speed_run):
 
 
 def test_a_stator_stiffness_sweep_at_a_speed_in_rpm(tmp_path):
-    result = run_cli("paper_rig.yaml", "--sweep", "stator_stiffness", "--from", "7e6", "--to", "1.1e7",
+    result = run_cli("paper_rig_handtuned.yaml", "--sweep", "stator_stiffness", "--from", "7e6", "--to", "1.1e7",
                      "--points", "2", "--at-speed", "11000", "--unit", "rpm", *TINY, "--output", str(tmp_path),
                      "--set", "disk2_eccentricity=0.2e-3")
     assert result.returncode == 0, result.stderr
@@ -67,17 +67,17 @@ def test_a_stator_stiffness_sweep_at_a_speed_in_rpm(tmp_path):
 
 @pytest.mark.parametrize("args, message", [
     (["no_such_rig.yaml"], "not found"),
-    (["paper_rig.yaml", "--sweep", "bogus"], "invalid choice"),
-    (["paper_rig.yaml", "--points", "many"], "invalid int value"),
-    (["paper_rig.yaml", "--points", "0"], "--points"),
-    (["paper_rig.yaml", "--sweep", "stator_stiffness", "--from", "1e6", "--to", "2e6"], "--at-speed"),
-    (["paper_rig.yaml", "--sweep", "stator_stiffness", "--at-speed", "900"], "--from and --to"),
-    (["paper_rig.yaml", "--set", "nonsense=1"], "not a settable parameter"),
-    (["paper_rig.yaml", "--set", "disk2_eccentricity=5"], "outside"),
-    (["paper_rig.yaml", "--set", "stator_stiffness"], "NAME=VALUE"),
-    (["paper_rig.yaml", "--from", "-10"], "speed must be"),
-    (["paper_rig.yaml", "--points-figure", "300,abc"], "comma-separated"),
-    (["paper_rig.yaml", "--steps-per-rev", "100", "--samples-per-rev", "32"], "must divide"),
+    (["paper_rig_handtuned.yaml", "--sweep", "bogus"], "invalid choice"),
+    (["paper_rig_handtuned.yaml", "--points", "many"], "invalid int value"),
+    (["paper_rig_handtuned.yaml", "--points", "0"], "--points"),
+    (["paper_rig_handtuned.yaml", "--sweep", "stator_stiffness", "--from", "1e6", "--to", "2e6"], "--at-speed"),
+    (["paper_rig_handtuned.yaml", "--sweep", "stator_stiffness", "--at-speed", "900"], "--from and --to"),
+    (["paper_rig_handtuned.yaml", "--set", "nonsense=1"], "not a settable parameter"),
+    (["paper_rig_handtuned.yaml", "--set", "disk2_eccentricity=5"], "outside"),
+    (["paper_rig_handtuned.yaml", "--set", "stator_stiffness"], "NAME=VALUE"),
+    (["paper_rig_handtuned.yaml", "--from", "-10"], "speed must be"),
+    (["paper_rig_handtuned.yaml", "--points-figure", "300,abc"], "comma-separated"),
+    (["paper_rig_handtuned.yaml", "--steps-per-rev", "100", "--samples-per-rev", "32"], "must divide"),
 ])
 def test_bad_arguments_exit_2_with_one_line(args, message, tmp_path, capsys):
     with pytest.raises(SystemExit) as stop:

@@ -294,7 +294,7 @@ def test_targets_pass_fail_table_and_json_report(tmp_path):
 def test_shipped_matrix_covers_the_fault_matrix_design():
     matrix = load_matrix()
     names = [s.name for s in matrix.scenarios]
-    assert set(matrix.rigs) == {"test_rig", "paper_rig"}
+    assert set(matrix.rigs) == {"test_rig", "paper_rig_handtuned"}
     assert matrix.healthy_s >= 1800.0
     assert {s.noise_um for s in matrix.scenarios} >= {0.5, 3.0}
     for part in ("healthy", "runup", "coastdown", "whirl", "whip", "heavy_rub", "light_rub",

@@ -15,11 +15,11 @@ def test_the_held_out_matrix_shares_no_seed_noise_level_or_scenario_with_the_tun
 def test_it_covers_both_rigs_variants_faults_and_enough_healthy_time() -> None:
     held_out = load_matrix("fault_matrix_holdout.yaml")
     configs = {rig.config_path for rig in held_out.rigs.values()}
-    assert {"test_rig.yaml", "paper_rig.yaml"} <= configs
+    assert {"test_rig.yaml", "paper_rig_handtuned.yaml"} <= configs
     assert sum(1 for rig in held_out.rigs.values() if rig.variant) >= 5
     assert sum(s.end_s for s in held_out.scenarios if s.healthy) >= 1800.0   # the FA target's base
     truth_rigs = {s.rig for s in held_out.scenarios if not s.healthy}
-    assert truth_rigs >= {"test_rig", "paper_rig", "test_rig_stiff", "test_rig_soft"}
+    assert truth_rigs >= {"test_rig", "paper_rig_handtuned", "test_rig_stiff", "test_rig_soft"}
 
 
 def test_it_holds_probe_faults_with_a_healthy_rotor_and_with_whirl() -> None:

@@ -25,7 +25,7 @@ TINY_STAGE = {"name": "tiny", "maxiter": 3, "popsize": 4, "steps_per_rev": 128, 
 
 def tiny_config(**stage) -> dict:
     """Two searched parameters (C and µ) of the shipped paper_rig, everything else as there."""
-    return {"rig": "paper_rig.yaml", "seed": 3,
+    return {"rig": "paper_rig_handtuned.yaml", "seed": 3,
             "parameters": {
                 "bearing_clearance": {"path": "bearing.clearance_m", "low": 0.15e-3, "high": 0.3e-3, "unit": "m"},
                 "viscosity": {"path": "bearing.viscosity_pa_s", "low": 0.02, "high": 0.05, "unit": "Pa s"},
@@ -184,7 +184,7 @@ def test_the_search_recovers_the_bands_of_a_known_rig(tmp_path, known):
 
 def test_cli_rejects_a_bad_config(tmp_path, capsys):
     bad = tmp_path / "bad.yaml"
-    bad.write_text("rig: paper_rig.yaml\nparameters: {}\nstages: []\n")
+    bad.write_text("rig: paper_rig_handtuned.yaml\nparameters: {}\nstages: []\n")
     assert main(["--config", str(bad), "--out", str(tmp_path / "out")]) == 2
     assert "parameters" in capsys.readouterr().err
 
@@ -193,6 +193,6 @@ def test_stage_budget_scales_and_overrides_generations():
     from rotor_rig_sim.tools.identify.cli import stage_budget
     stages = load_identify_config().stages
     scaled = stage_budget(stages, 0.5, ["fine=1"])
-    assert [s.maxiter for s in scaled] == [round(stages[0].maxiter * 0.5), 1]
+    assert [s.maxiter for s in scaled] == [round(stages[0].maxiter * 0.5), 1, round(stages[2].maxiter * 0.5)]
     with pytest.raises(ValueError, match="STAGE=N"):
         stage_budget(stages, 1.0, ["nosuch=3"])
