@@ -144,7 +144,7 @@ stages:
   # (301 speeds per case) and judged by its verdicts; the one with most "agree", then fewest
   # "disagree", then the lowest objective, is the result. On the final stage's 50 rad/s grid
   # a threshold near a verdict's limit reads on either side of it (the final best: 9 agree
-  # there, 8 in the report; the fifth best: 9 in the report).
+  # there, 8 in the report; the fourth best: 9 in the report).
   - name: report
     select: 6
     steps_per_rev: 256

@@ -12,7 +12,7 @@ import pytest
 from rotor_diagnostics.jobs.executor import InlineExecutor
 from rotor_rig_sim.tools.identify.cli import main
 from rotor_rig_sim.tools.identify.evaluate import evaluate_candidate, measure
-from rotor_rig_sim.tools.identify.search import Search
+from rotor_rig_sim.tools.identify.search import Search, report_rank
 from rotor_rig_sim.tools.identify.space import IdentifyConfigError, identify_config_from_dict, \
     load_identify_config
 from rotor_rig_sim.tools.identify.state import Fingerprint, State, candidate_key, fingerprint
@@ -24,7 +24,7 @@ TINY_STAGE = {"name": "tiny", "maxiter": 3, "popsize": 4, "steps_per_rev": 128, 
 
 
 def tiny_config(**stage) -> dict:
-    """Two searched parameters (C and µ) of the shipped paper_rig, everything else as there."""
+    """Two searched parameters (C and µ) of paper_rig_handtuned, everything else as there."""
     return {"rig": "paper_rig_handtuned.yaml", "seed": 3,
             "parameters": {
                 "bearing_clearance": {"path": "bearing.clearance_m", "low": 0.15e-3, "high": 0.3e-3, "unit": "m"},
@@ -193,6 +193,35 @@ def test_stage_budget_scales_and_overrides_generations():
     from rotor_rig_sim.tools.identify.cli import stage_budget
     stages = load_identify_config().stages
     scaled = stage_budget(stages, 0.5, ["fine=1"])
-    assert [s.maxiter for s in scaled] == [round(stages[0].maxiter * 0.5), 1, round(stages[2].maxiter * 0.5)]
+    assert [s.maxiter for s in scaled] == [round(stages[0].maxiter * 0.5), 1, round(stages[2].maxiter * 0.5), 0]
     with pytest.raises(ValueError, match="STAGE=N"):
         stage_budget(stages, 1.0, ["nosuch=3"])
+
+
+def test_a_selection_stage_keeps_the_candidate_with_the_best_verdicts(tmp_path, known):
+    """The report stage: most "agree" first, then fewest "disagree", then the objective."""
+    config, vector, measured, target = known
+    rows = lambda *verdicts: [{"verdict": v} for v in verdicts]      # noqa: E731
+    results = [{"objective": 0.10, "verdicts": rows("agree", "partly", "partly")},
+               {"objective": 0.30, "verdicts": rows("agree", "agree", "disagree")},
+               {"objective": 0.20, "verdicts": rows("agree", "agree", "partly")}]
+    assert min(range(3), key=lambda i: report_rank(results[i])) == 2
+    select = identify_config_from_dict({**tiny_config(), "stages": [TINY_STAGE, {
+        "name": "report", "select": 2, "steps_per_rev": 128, "transient": 60, "keep": 32,
+        "speeds": [[300, 1300, 26]], "trends": False}]})
+    assert [(s.select, s.maxiter) for s in select.stages] == [(0, 3), (2, 0)]
+    first = select.stages[0]
+    state = State(tmp_path, fingerprint(select, target))
+    for objective, v in ((0.2, vector), (0.1, vector * 1.01), (0.3, vector * 0.99)):
+        state.put(candidate_key(first, v), v, {"objective": objective})
+    chosen = {}
+
+    def judged(stage, vectors, with_verdicts=False, **_):
+        chosen["vectors"] = vectors
+        return [{"objective": 0.1, "verdicts": rows("partly")}, {"objective": 0.2, "verdicts": rows("agree")}]
+
+    search = Search(select, target, state, progress=False)
+    search.evaluate = judged
+    result = search.run_select(select.stages[1], first)
+    assert np.allclose(chosen["vectors"][0], vector * 1.01) and np.allclose(chosen["vectors"][1], vector)
+    assert np.allclose(result.vector, vector) and result.objective == 0.2
