@@ -53,7 +53,7 @@ class Search:
     def evaluate(self, stage: Stage, vectors: list[np.ndarray], with_verdicts: bool = False,
                  line: ProgressLine | None = None, counter: list[int] | None = None) -> list[dict]:
         """Each vector's result: from the state file, or computed on the executor (then saved)."""
-        keys = [candidate_key(stage, v) + ("|verdicts" if with_verdicts else "") for v in vectors]
+        keys = [candidate_key(stage, v, with_verdicts) for v in vectors]
         results: dict[int, dict] = {}
         tasks = []
         for i, (key, vector) in enumerate(zip(keys, vectors)):
@@ -120,11 +120,7 @@ class Search:
     def run_select(self, stage: Stage, previous: Stage) -> StageResult:
         """The previous stage's `stage.select` best candidates, run at `stage`'s settings with
         the report's verdicts; the best by `report_rank`."""
-        prefix = previous.name + "|"
-        ranked = sorted((v for k, v in self.state.candidates.items()
-                         if k.startswith(prefix) and not k.endswith("|verdicts")),   # not the report's rerun
-                        key=lambda v: v["objective"])[:stage.select]
-        vectors = [np.array(v["vector"]) for v in ranked]
+        vectors = [np.array(v["vector"]) for _, v in self.state.ranked(previous.name)[:stage.select]]
         self.log(f"stage {stage.name}: the {len(vectors)} best of {previous.name}, judged by the report's verdicts at "
                  f"{stage.grid().size} + 4 × {stage.grid(trend=True).size} speeds, {stage.transient}+{stage.keep} "
                  f"revolutions at {stage.steps_per_rev} steps")

@@ -52,8 +52,12 @@ def fingerprint(config: IdentifyConfig, target: Target) -> Fingerprint:
                                      for s in config.stages})
 
 
-def candidate_key(stage: Stage, vector: np.ndarray) -> str:
-    return stage.name + "|" + ",".join(repr(float(v)) for v in vector)
+_VERDICTS = "|verdicts"       # the key's suffix of a candidate also judged by the report's rows
+
+
+def candidate_key(stage: Stage, vector: np.ndarray, verdicts: bool = False) -> str:
+    """`stage|v1,v2,…`, with `|verdicts` for a run that also keeps the report's verdicts."""
+    return stage.name + "|" + ",".join(repr(float(v)) for v in vector) + (_VERDICTS if verdicts else "")
 
 
 class State:
@@ -96,9 +100,15 @@ class State:
                 "stages": self.stages, "candidates": self.candidates}
         atomic_write(self.path, lambda f: f.write(json.dumps(data, default=_plain) + "\n"), text=True)
 
+    def ranked(self, stage_name: str) -> list[tuple[str, dict]]:
+        """The candidates the stage evaluated (not the reruns kept with verdicts), best first."""
+        found = [(k, v) for k, v in self.candidates.items()
+                 if k.startswith(stage_name + "|") and not k.endswith(_VERDICTS)]
+        return sorted(found, key=lambda kv: kv[1]["objective"])
+
     def best(self, stage_name: str) -> tuple[str, dict] | None:
-        found = [(k, v) for k, v in self.candidates.items() if k.startswith(stage_name + "|")]
-        return min(found, key=lambda kv: kv[1]["objective"]) if found else None
+        ranked = self.ranked(stage_name)
+        return ranked[0] if ranked else None
 
 
 def _plain(value):
