@@ -279,14 +279,24 @@ class DiagnosticsPipeline:
     def _vector_steps(self, start_s: float, end_s: float, speed_rpm: float, per_rev_rpm: np.ndarray,
                       planes: Mapping[str, PlaneFeatures]) -> dict[str, VectorStep]:
         """Each plane's 1X-vector and centreline step (core.baseline); a new slow-roll vector
-        changes what the probes read, so the references are dropped with it."""
+        changes what the probes read, so the references are dropped with it.
+
+        A window is steady when its revolutions' speeds agree within the tolerance plus the
+        keyphasor's own resolution: pulses fall on samples, so one revolution's period reads
+        up to a sample long or short, a speed spread of 2 samples per revolution at constant
+        speed (0.5 % at 1500 r/min and 10 kHz, 1.5 % at 4400 r/min).
+        """
         learnt = self.slow_roll.vectors.time_s if self.slow_roll.vectors is not None else None
         if learnt != self._slow_roll_at:
             self._slow_roll_at = learnt
             self._baseline.clear()
-        spread = float(per_rev_rpm.max() - per_rev_rpm.min()) / speed_rpm if speed_rpm > 0 else np.inf
+        if speed_rpm <= 0:
+            return self._baseline.update(start_s, end_s, speed_rpm, False, planes)
+        spread = float(per_rev_rpm.max() - per_rev_rpm.min()) / speed_rpm
+        pulse_resolution = 2.0 * self.buffer.sample_period_s * speed_rpm / 60.0
         return self._baseline.update(start_s, end_s, speed_rpm,
-                                     spread <= self.settings.step_speed_tolerance, planes)
+                                     spread <= self.settings.step_speed_tolerance + pulse_resolution,
+                                     planes)
 
     def _first_natural(self) -> tuple[float | None, str]:
         if self.settings.first_natural_hz is not None:

@@ -86,9 +86,13 @@ def test_a_centreline_step_is_evidence_but_never_rub_alone():
 
 
 def test_no_reference_at_another_speed():
+    """After a change to 3300 r/min no window is compared with one at 3000 r/min; once
+    steady at 3300 r/min, windows there become the references."""
     out = after_step(assessments(spliced(HEALTHY, HEALTHY, after_speed_rpm=3300.0)))
     steady = [a for a in out if a.features.speed_min_rpm > 3290.0]
-    assert steady and all("disk_c" not in a.features.vector_steps for a in steady)
+    assert steady
+    steps = [a.features.vector_steps["disk_c"] for a in steady if "disk_c" in a.features.vector_steps]
+    assert all(s.reference_time_s > STEP_S and s.reference_speed_rpm > 3290.0 for s in steps)
 
 
 def test_references_age_out_and_a_missing_plane_forgets():
@@ -132,3 +136,16 @@ def test_a_small_turn_of_the_phasor_pair_reads_its_sine():
     step = compare(scaled, (0.0, 0.0), ref)
     assert step.shape_change < 1e-15
     assert step.vector_change == pytest.approx(abs(cmath.rect(1.7, 0.9) - 1.0), rel=1e-12)
+
+
+def test_a_constant_speed_between_sample_multiples_is_steady():
+    """At 4400 r/min and 10 kHz a revolution is 136.4 samples: pulses fall on samples, so
+    periods read 136 or 137 and the per-revolution speed spreads by 0.73 %, beyond the 0.5 %
+    tolerance, at a perfectly constant speed. Steps must still be measured."""
+    rig = SyntheticRig(planes={s: HEALTHY for s in STATIONS}, speed_points=((0.0, 4400.0), (8.0, 4400.0)),
+                       noise_um=0.3, seed=4)
+    later = [a for a in assessments(rig.blocks(8.0)) if a.features is not None and a.features.start_time_s > 3.0]
+    assert later
+    for a in later:
+        assert set(a.features.vector_steps) == set(STATIONS)
+        assert a.features.vector_steps["disk_c"].vector_change < 0.05
