@@ -5,3 +5,7 @@
 `pipeline.DiagnosticsPipeline` is the entry point shared by the `diagnostics` node, `replay`
 and `evaluate`.
 """
+
+from rotor_diagnostics.compiled_cache import use_keyed_cache
+
+use_keyed_cache()
