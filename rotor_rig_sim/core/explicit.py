@@ -25,12 +25,6 @@ from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, rhs, speed_at
 BS_B1, BS_B2, BS_B3 = 2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0
 BS_E1, BS_E2, BS_E3, BS_E4 = -5.0 / 72.0, 1.0 / 12.0, 1.0 / 9.0, -1.0 / 8.0
 BS_ALPHA = 1.0 / 3.0 - 0.75 * PI_BETA   # PI control for a local error of order 3
-# The simulator's tolerance is scaled by this for BS3: a 3rd-order method's global error
-# per unit of local tolerance is larger than DP5's, and at the full tolerance the periodic
-# regimes miss test_sim_accuracy's pointwise bar (1.35e-7 m against 1e-7 at test_rig
-# 2000 r/min, bar tightened). Where BS3 is chosen, steps are bound by stability, so this
-# costs little (5 % more steps at paper_rig_handtuned's 1400 rad/s).
-BS_TOLERANCE_SCALE = 0.5
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
@@ -41,7 +35,6 @@ def integrate_samples_bs3(state: np.ndarray, t0: float, sample_dt: float, n_samp
     n = N_STATE
     k1 = np.empty(n); k2 = np.empty(n); k3 = np.empty(n); k4 = np.empty(n)
     y1 = np.empty(n); tmp = np.empty(n); err = np.empty(n)
-    tolerance = tolerance * BS_TOLERANCE_SCALE
     clearance = p[P_CLEARANCE]
     t = t0
     t_end = t0 + n_samples * sample_dt

@@ -116,6 +116,94 @@ def oil_film_force(
     return scale_f * gx + extra_x, scale_f * gy + extra_y, math.sqrt(ecc2)
 
 
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def _short_bearing_directional(x: float, y: float, ca: float, sa: float, dx: float, dy: float,
+                               dc: float, ds: float, inv_sq: float, inv_q: float, s: float,
+                               u: float, t: float, a: float, g: float, v: float,
+                               s_term: float) -> tuple[float, float]:
+    """Derivative of `_short_bearing_scaled`'s (gx, gy) along (dx, dy, d cos α, d sin α),
+    given its intermediate values (forward-mode differentiation, written out)."""
+    dq = -2.0 * (x * dx + y * dy)
+    d_inv_sq = -0.5 * inv_sq * inv_q * dq
+    d_inv_q = -dq * inv_q * inv_q
+    d_s = ca * dx + sa * dy + x * dc + y * ds
+    d_u = -sa * dx + ca * dy + y * dc - x * ds
+    d_t = d_u * inv_sq + u * d_inv_sq
+    d_a = d_t / (1.0 + t * t)
+    d_g = 2.0 * (d_inv_sq * a + inv_sq * d_a)
+    d_v = (d_u * g + u * d_g) * inv_q + (2.0 + u * g) * d_inv_q
+    one_s2 = 1.0 - s * s
+    d_s_term = d_s * (1.0 + s * s) / (one_s2 * one_s2)
+    px = 3.0 * x * v - sa * g - 2.0 * ca * s_term
+    py = 3.0 * y * v + ca * g - 2.0 * sa * s_term
+    d_px = 3.0 * (dx * v + x * d_v) - (ds * g + sa * d_g) - 2.0 * (dc * s_term + ca * d_s_term)
+    d_py = 3.0 * (dy * v + y * d_v) + (dc * g + ca * d_g) - 2.0 * (ds * s_term + sa * d_s_term)
+    return -(d_px * inv_q + px * d_inv_q), -(d_py * inv_q + py * d_inv_q)
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def oil_film_jacobian(
+    pos_x: float, pos_y: float, vel_x: float, vel_y: float, omega: float,
+    film_coefficient: float, clearance: float, contact_ratio: float,
+) -> tuple[bool, float, float, float, float, float, float, float, float]:
+    """Exact derivatives of `oil_film_force` within the film (ε below `contact_ratio`).
+
+    Returns (ok, ∂Fx/∂X, ∂Fx/∂Y, ∂Fy/∂X, ∂Fy/∂Y, ∂Fx/∂Ẋ, ∂Fx/∂Ẏ, ∂Fy/∂Ẋ, ∂Fy/∂Ẏ) in SI;
+    ok is False (and the rest zero) at journal-to-shell contact or with no film pressure,
+    where a caller differentiates numerically. F = σ·Φ(x, y, w) with the nondimensional
+    position (x, y) = (X, Y)/C and w = (ωx − 2Ẏ/C, ωy + 2Ẋ/C); Φ = ρ·g(x, y, −w/ρ) is
+    differentiated along x, y and w, then chained to (X, Y, Ẋ, Ẏ).
+    """
+    inv_c = 1.0 / clearance
+    x = pos_x * inv_c
+    y = pos_y * inv_c
+    w_x = omega * x - 2.0 * vel_y * inv_c
+    w_y = omega * y + 2.0 * vel_x * inv_c
+    rho2 = w_x * w_x + w_y * w_y
+    if x * x + y * y > contact_ratio * contact_ratio or rho2 == 0.0:
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    inv_rho = 1.0 / math.sqrt(rho2)
+    rho = rho2 * inv_rho
+    ca = -w_x * inv_rho
+    sa = -w_y * inv_rho
+    # _short_bearing_scaled's intermediates
+    q = 1.0 - x * x - y * y
+    inv_q = 1.0 / q
+    inv_sq = math.sqrt(inv_q)
+    s = x * ca + y * sa
+    u = y * ca - x * sa
+    t = u * inv_sq
+    a = HALF_PI + math.atan(t)
+    g = 2.0 * inv_sq * a
+    v = (2.0 + u * g) * inv_q
+    s_term = s / (1.0 - s * s)
+    gx = -(3.0 * x * v - sa * g - 2.0 * ca * s_term) * inv_q
+    gy = -(3.0 * y * v + ca * g - 2.0 * sa * s_term) * inv_q
+    gx_x, gy_x = _short_bearing_directional(x, y, ca, sa, 1.0, 0.0, 0.0, 0.0, inv_sq, inv_q, s, u, t, a, g, v, s_term)
+    gx_y, gy_y = _short_bearing_directional(x, y, ca, sa, 0.0, 1.0, 0.0, 0.0, inv_sq, inv_q, s, u, t, a, g, v, s_term)
+    # d(cos α, sin α)/d w_x and / d w_y, with (cos α, sin α) = −w/ρ
+    inv_rho3 = inv_rho * inv_rho * inv_rho
+    cross = w_x * w_y * inv_rho3
+    gx_wx, gy_wx = _short_bearing_directional(x, y, ca, sa, 0.0, 0.0, -w_y * w_y * inv_rho3, cross,
+                                              inv_sq, inv_q, s, u, t, a, g, v, s_term)
+    gx_wy, gy_wy = _short_bearing_directional(x, y, ca, sa, 0.0, 0.0, cross, -w_x * w_x * inv_rho3,
+                                              inv_sq, inv_q, s, u, t, a, g, v, s_term)
+    # Φ = ρ g: ∂Φ/∂w = (w/ρ) g + ρ ∂g/∂w
+    fx_wx = film_coefficient * (w_x * inv_rho * gx + rho * gx_wx)
+    fy_wx = film_coefficient * (w_x * inv_rho * gy + rho * gy_wx)
+    fx_wy = film_coefficient * (w_y * inv_rho * gx + rho * gx_wy)
+    fy_wy = film_coefficient * (w_y * inv_rho * gy + rho * gy_wy)
+    fx_x = film_coefficient * rho * gx_x
+    fy_x = film_coefficient * rho * gy_x
+    fx_y = film_coefficient * rho * gx_y
+    fy_y = film_coefficient * rho * gy_y
+    return (True,
+            (fx_x + omega * fx_wx) * inv_c, (fx_y + omega * fx_wy) * inv_c,
+            (fy_x + omega * fy_wx) * inv_c, (fy_y + omega * fy_wy) * inv_c,
+            2.0 * fx_wy * inv_c, -2.0 * fx_wx * inv_c,
+            2.0 * fy_wy * inv_c, -2.0 * fy_wx * inv_c)
+
+
 SLIP_VELOCITY_M_S = 0.01
 
 

@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 
 from rotor_rig_sim.core.config import RigConfig
-from rotor_rig_sim.core.forces import oil_film_force, rub_force, unbalance_force_cs
+from rotor_rig_sim.core.forces import oil_film_force, oil_film_jacobian, rub_force, unbalance_force_cs
 
 N_STATE = 17
 THETA = 16
@@ -214,46 +214,54 @@ def rhs_at(s: np.ndarray, p: np.ndarray, omega: float, omega_dot: float, cos_t: 
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def acceleration_jacobian(t: float, s: np.ndarray, p: np.ndarray, d_pos: np.ndarray,
-                          d_vel: np.ndarray) -> None:
-    """∂(accelerations)/∂(positions) and ∂/∂(velocities), both 8×8, at state s.
+def station_jacobians(t: float, s: np.ndarray, p: np.ndarray, local: np.ndarray) -> None:
+    """The state-dependent part of ∂(accelerations)/∂(state), per station i (4×10):
+    local[i, 0:4] = ∂(F_i/m_i)/∂(x_i, y_i) as (xx, xy, yx, yy), local[i, 4:8] the same for
+    (ẋ_i, ẏ_i), local[i, 8:10] = ∂(F_i/m_i)/∂θ (x, y) of a disk's unbalance.
 
-    The shaft and damper parts are exact; the station forces are differentiated by forward
-    differences (each depends only on its own station's position and velocity). The
-    unbalance's dependence on θ is left out: a W-method tolerates an approximate Jacobian.
+    Each station's force depends only on its own position and velocity (and a disk's
+    unbalance on θ), so with the constant shaft (−K/m) and dampers (−c/m), read from p
+    where needed, this is the whole Jacobian. The oil film is differentiated exactly
+    (`oil_film_jacobian`), the stator, a rolling support and the film at journal-to-shell
+    contact by forward differences (5 evaluations, not 8; ~1e-7 relative error), the
+    unbalance exactly: its θ-derivative is the force a quarter turn ahead.
     """
-    omega, _ = speed_at(t, p)
-    d_pos[:, :] = 0.0
-    d_vel[:, :] = 0.0
+    omega, omega_dot = speed_at(t, p)
     clearance = p[P_CLEARANCE]
+    dx = 1e-7 * clearance
+    dv = 1e-7 * clearance * max(omega, 50.0)
+    cos_t = math.cos(s[THETA])
+    sin_t = math.sin(s[THETA])
     for i in range(4):
-        inv_m = 1.0 / p[P_MASS + i]
-        for j in range(4):
-            d_pos[i, j] = -p[P_K + 4 * i + j] * inv_m
-            d_pos[4 + i, 4 + j] = -p[P_K + 4 * i + j] * inv_m
-        d_vel[i, i] = -p[P_DAMP + i] * inv_m
-        d_vel[4 + i, 4 + i] = -p[P_DAMP + i] * inv_m
+        inv_m = p[P_INV_MASS + i]
+        local[i, 8] = 0.0
+        local[i, 9] = 0.0
+        if i == 1 or i == 2:
+            mb = p[P_MB_B + i - 1]
+            cp = p[P_PHASE_CS + 2 * (i - 1)]
+            sp = p[P_PHASE_CS + 2 * (i - 1) + 1]
+            c = cos_t * cp - sin_t * sp
+            sn = sin_t * cp + cos_t * sp
+            ux, uy = unbalance_force_cs(mb, -sn, c, omega, omega_dot)
+            local[i, 8] = ux * inv_m
+            local[i, 9] = uy * inv_m
         x, y, vx, vy = s[i], s[4 + i], s[8 + i], s[12 + i]
         if (i == 1 or i == 2) and math.hypot(x, y) < 0.98 * p[P_RUB_DELTA_B + i - 1]:
-            continue   # a disk clear of its stator: no force to differentiate
-        dx = 1e-7 * clearance
-        dv = 1e-7 * clearance * max(omega, 50.0)
-        # Forward differences (5 force evaluations, not 8): a W-method needs only an
-        # approximate Jacobian, and the O(step) error here is ~1e-7 relative.
+            local[i, 0:8] = 0.0   # a disk clear of its stator: no force to differentiate
+            continue
+        if (i == 0 or i == 3) and p[P_ROLLING + i // 3] < 0.5:
+            ok, fxx, fxy, fyx, fyy, fxu, fxv, fyu, fyv = oil_film_jacobian(
+                x, y, vx, vy, omega, p[P_FILM], clearance, p[P_CONTACT_RATIO])
+            if ok:
+                local[i, 0], local[i, 1], local[i, 2], local[i, 3] = fxx * inv_m, fxy * inv_m, fyx * inv_m, fyy * inv_m
+                local[i, 4], local[i, 5], local[i, 6], local[i, 7] = fxu * inv_m, fxv * inv_m, fyu * inv_m, fyv * inv_m
+                continue
         fx0, fy0 = station_force(i, x, y, vx, vy, omega, p)
         for k in range(4):
             step = dx if k < 2 else dv
-            e0 = step if k == 0 else 0.0
-            e1 = step if k == 1 else 0.0
-            e2 = step if k == 2 else 0.0
-            e3 = step if k == 3 else 0.0
-            fxp, fyp = station_force(i, x + e0, y + e1, vx + e2, vy + e3, omega, p)
-            gx = (fxp - fx0) / step * inv_m
-            gy = (fyp - fy0) / step * inv_m
-            column = i if k % 2 == 0 else 4 + i
-            if k < 2:
-                d_pos[i, column] += gx
-                d_pos[4 + i, column] += gy
-            else:
-                d_vel[i, column] += gx
-                d_vel[4 + i, column] += gy
+            fxp, fyp = station_force(i, x + (step if k == 0 else 0.0), y + (step if k == 1 else 0.0),
+                                     vx + (step if k == 2 else 0.0), vy + (step if k == 3 else 0.0),
+                                     omega, p)
+            column = 4 * (k // 2) + k % 2      # (xx, xy, yx, yy) within positions, velocities
+            local[i, column] = (fxp - fx0) / step * inv_m
+            local[i, column + 2] = (fyp - fy0) / step * inv_m

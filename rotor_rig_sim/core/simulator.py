@@ -23,14 +23,17 @@ from rotor_diagnostics.core.stream import ProbeBlock
 
 RPM_TO_RAD_S = math.pi / 30.0
 TWO_PI = 2.0 * math.pi
-DEFAULT_TOLERANCE = 3e-5
+# The integrators' local error tolerance, relative to C: the loosest that meets model.md's
+# accuracy criterion in every regime of the shipped rigs (test_sim_accuracy.py says which
+# regime sets it).
+DEFAULT_TOLERANCE = 1.5e-5
 MAX_STEP_S = 1e-3
 
 # The integrators and the relative cost of one of their steps (measured: DP5 is six
-# right-hand sides; ROS34PW2 four plus a Jacobian and an 8×8 LU; BS3 three).
+# right-hand sides; RODAS4 six plus a Jacobian, a block LU and seven solves; BS3 three).
 # DP5 must stay index 0: it starts every run.
 INTEGRATORS = (integrate_samples, integrate_samples_stiff, integrate_samples_bs3)
-STEP_COST = (1.0, 2.4, 0.5)
+STEP_COST = (1.0, 2.2, 0.5)
 # Every this many blocks — and at once when a block costs 4× the one after the last
 # decision — the other integrators try the block in turn, each on a budget of 80 % of the
 # current one's cost; the first to finish within it takes over. Decisions use step counts
@@ -390,12 +393,12 @@ class RigSimulator:
     def _integrate(self, t0: float, n_samples: int, samples: np.ndarray) -> None:
         """Integrate one block with whichever integrator is cheaper for the motion now.
 
-        Explicit DP5(4) wins for smooth motion and impacts; the linearly implicit ROS34PW2
-        wins by 10–25× when a journal orbits near the shell and its squeeze film makes the
-        equations stiff (oil whirl and whip at high eccentricity); explicit BS3(2) wins
-        where explicit steps are bound by stability, not accuracy, but the film is not
-        stiff enough for ROS34PW2 (paper_rig_handtuned's whip at 1400 rad/s, test_rig's 1X at
-        1500–1800 r/min: 1.2× faster than DP5).
+        Explicit DP5(4) wins for smooth motion and impacts; the linearly implicit RODAS4
+        wins by an order of magnitude or more when a journal orbits near the shell and its
+        squeeze film makes the equations stiff (oil whirl and whip at high eccentricity);
+        explicit BS3(2) wins where explicit steps are bound by stability, not accuracy, but
+        the film is not stiff enough for RODAS4 (paper_rig_handtuned's whip at 1400 rad/s,
+        test_rig's 1X at 1500–1800 r/min: 1.2× faster than DP5).
         """
         self._blocks_since_probe += 1
         due = self._blocks_since_probe >= PROBE_EVERY_BLOCKS \

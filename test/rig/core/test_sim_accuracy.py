@@ -7,16 +7,12 @@ of it. Periodic motion (the Poincaré section of disk C is Pn): the response cha
 its amplitude by < 1 %, the rub contact fraction by < 1 % absolute, the Poincaré class not
 at all.
 
-The shipped tolerance (DEFAULT_TOLERANCE = 3e-5 of C) is the loosest of 1e-5, 3e-5, 1e-4
-that passes here: at 1e-4 (from the state settled at 1e-5), paper_rig's whirl with rub
-(700 rad/s) changes a line's amplitude by 1.2 % when the tolerance is halved; at 3e-5 by
-0.33 %. The tightest margin at 3e-5 is test_rig at 2000 r/min with the bar tightened (P2):
-8e-4 C of the 1e-3 C allowed.
-
-Not met, and so not listed: the identified paper_rig's whirl with heavy rub at 1000 rad/s
-(µ = 0.29 on its soft stator), where halving 3e-5 moves a line's frequency by 0.42 % and its
-amplitude by 1.25 % (at 1e-5: 0.13 % and 0.37 %; at 3e-6: 0.04 % and 0.10 %). The shipped
-tolerance was chosen on the other rigs; README, "Speed", says what that regime needs.
+The shipped tolerance (DEFAULT_TOLERANCE = 1.5e-5 of C) is the loosest of 1e-5, 1.5e-5,
+3e-5 that passes here. The identified paper_rig's whirl with heavy rub at 1000 rad/s sets
+it: at 3e-5, halving the tolerance moves its slow modulation line (1.86 Hz, the beat of the
+whirl against its sidebands) by 0.12 %; at 1.5e-5 by 0.06 %. At 1.5e-5 every other regime
+uses less than a sixth of its allowance (the most: test_rig at 2000 r/min with the bar
+tightened, P2, 1.1e-4 C of the 1e-3 C allowed).
 """
 
 import math
@@ -43,6 +39,7 @@ REGIMES = [   # (rig, r/min, rub clearance after settling or None, settle s, exp
     ("paper_rig_handtuned.yaml", 700.0 * RAD_S, None, 3.0, "quasi"),     # whirl with rub
     ("paper_rig_handtuned.yaml", 1400.0 * RAD_S, None, 3.0, "quasi"),    # whip with rub
     ("paper_rig.yaml", 480.0 * RAD_S, None, 5.0, "periodic"),           # P2: whirl locked at ½X
+    ("paper_rig.yaml", 1000.0 * RAD_S, None, 3.0, "quasi"),             # whirl with heavy rub
     ("paper_rig.yaml", 1400.0 * RAD_S, None, 3.0, "quasi"),             # whip with heavy rub
 ]
 

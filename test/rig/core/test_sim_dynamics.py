@@ -10,8 +10,9 @@ import pytest
 from rotor_rig_sim.core import linear
 from rotor_rig_sim.core.config import load_config
 from rotor_rig_sim.core.forces import oil_film_force
-from rotor_rig_sim.core.integrator import integrate_samples, integrate_samples_stiff
-from rotor_rig_sim.core.model import N_STATE, build_parameters
+from rotor_rig_sim.core.integrator import (RD_GAMMA, _factor, _stage_solve, _theta_response, integrate_samples,
+                                           integrate_samples_stiff)
+from rotor_rig_sim.core.model import N_STATE, THETA, build_parameters, rhs, station_jacobians
 from rotor_rig_sim.core.simulator import DEFAULT_TOLERANCE, LiveParameters, RigSimulator
 from rotor_rig_sim.analysis.sweep import point_parameters, run_sweep
 
@@ -153,8 +154,37 @@ def integrate_from(sim, integrate, tolerance, n):
     return out[:, :8]
 
 
+def test_the_stiff_stage_solve_inverts_i_minus_h_gamma_j(whirling):
+    """RODAS4 needs the true Jacobian: its block solve of (I − hγJ) k = r, with J from
+    station_jacobians (film exact, stator by differences, unbalance's θ column), against a
+    dense solve with J by central differences of the whole right-hand side, in oil whirl."""
+    state, p = whirling.state, whirling._p
+    f_plus, f_minus = np.empty(N_STATE), np.empty(N_STATE)
+    jacobian = np.zeros((N_STATE, N_STATE))
+    for j in range(N_STATE):
+        step = 1e-7 * (3e-4 if j < 8 else 0.3 if j < 16 else 1.0)
+        plus, minus = state.copy(), state.copy()
+        plus[j] += step
+        minus[j] -= step
+        rhs(whirling.time_s, plus, p, f_plus)
+        rhs(whirling.time_s, minus, p, f_minus)
+        jacobian[:, j] = (f_plus - f_minus) / (2 * step)
+    assert np.abs(jacobian[8:16, THETA]).max() > 0.0          # the unbalance's θ column
+    local, lu, w, k = np.empty((4, 10)), np.empty((8, 8)), np.empty(N_STATE), np.empty(N_STATE)
+    station_jacobians(whirling.time_s, state, p, local)
+    r = np.random.default_rng(0).normal(size=N_STATE)
+    for h in (1e-6, 1e-4, 1e-3):
+        hg = h * RD_GAMMA
+        _factor(local, p, hg, lu)
+        _theta_response(lu, local, hg, w, np.empty(8))
+        _stage_solve(lu, local, p, hg, w, r, k)
+        dense = np.linalg.solve(np.eye(N_STATE) - hg * jacobian, r)
+        assert np.abs(k - dense).max() < 1e-6 * np.abs(dense).max()
+
+
 def test_halving_the_stiff_step_changes_a_one_second_whirl_by_less_than_a_thousandth_of_c(test_rig):
-    """Tolerance / 16 halves a ROS34PW2 step (local error ∝ h⁴).
+    """Tolerance / 16 halves a RODAS4 step (its error estimate, the embedded order-3
+    solution's local error, ∝ h⁴).
 
     In the periodic (0.5X-locked, P2) whirl at 1800 r/min, where the simulator runs this
     method at the shipped tolerance.
@@ -168,7 +198,7 @@ def test_halving_the_stiff_step_changes_a_one_second_whirl_by_less_than_a_thousa
 
 
 def test_stiff_and_explicit_integrators_agree_in_oil_whirl(test_rig, whirling):
-    """ROS34PW2 against a tight DP5 reference from the same whirling state."""
+    """RODAS4 against a tight DP5 reference from the same whirling state."""
     reference = integrate_from(whirling, integrate_samples, 1e-9, 2000)
     stiff = integrate_from(whirling, integrate_samples_stiff, 1e-7, 2000)
     assert np.abs(reference - stiff).max() < 1e-3 * test_rig.bearing.clearance_m

@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from rotor_rig_sim.core.forces import oil_film_force, rub_force, short_bearing_force_nd_full, unbalance_force
+from rotor_rig_sim.core.forces import (oil_film_force, oil_film_jacobian, rub_force, short_bearing_force_nd_full,
+                                      unbalance_force)
 
 
 def ocvirk_radial(eps: float) -> float:
@@ -120,3 +121,34 @@ def test_unbalance_at_constant_speed_and_during_a_ramp():
     fx, fy = unbalance_force(mb, 0.0, 0.0, 100.0)
     assert fx == pytest.approx(0.0)
     assert fy == pytest.approx(-mb * 100.0)
+
+
+def test_the_film_jacobian_is_the_derivative_of_the_film_force():
+    """Against central differences of oil_film_force (error ~1e-10 relative at these steps),
+    over eccentricities up to the contact ratio, standstill to 1400 rad/s, and velocities
+    up to the journal's whirl speed; at contact the exact form declines (ok False)."""
+    rng = np.random.default_rng(2)
+    clearance, coefficient, ratio = 0.3e-3, 100.0, 0.95
+    checked = 0
+    for _ in range(500):
+        ecc, angle = rng.uniform(0.02, 0.94), rng.uniform(0.0, 2.0 * math.pi)
+        x, y = ecc * clearance * math.cos(angle), ecc * clearance * math.sin(angle)
+        omega = float(rng.choice([0.0, 50.0, 300.0, 1400.0]))
+        vx, vy = rng.normal(scale=0.5 * clearance * max(omega, 50.0), size=2)
+        ok, *exact = oil_film_jacobian(x, y, vx, vy, omega, coefficient, clearance, ratio)
+        assert ok
+        steps = (1e-6 * clearance,) * 2 + (1e-6 * clearance * max(omega, 50.0),) * 2
+        columns = []
+        for k, h in enumerate(steps):
+            e = np.eye(4)[k] * h
+            plus = oil_film_force(x + e[0], y + e[1], vx + e[2], vy + e[3], omega, coefficient, clearance, ratio, 5e8)
+            minus = oil_film_force(x - e[0], y - e[1], vx - e[2], vy - e[3], omega, coefficient, clearance, ratio, 5e8)
+            columns.append(((plus[0] - minus[0]) / (2 * h), (plus[1] - minus[1]) / (2 * h)))
+        numeric = [columns[0][0], columns[1][0], columns[0][1], columns[1][1],
+                   columns[2][0], columns[3][0], columns[2][1], columns[3][1]]
+        for block in (slice(0, 4), slice(4, 8)):
+            scale = np.abs(numeric[block]).max()
+            assert np.abs(np.array(exact[block]) - numeric[block]).max() < 1e-6 * scale
+        checked += 1
+    assert checked == 500
+    assert not oil_film_jacobian(0.96 * clearance, 0.0, 0.0, 0.0, 300.0, coefficient, clearance, ratio)[0]
