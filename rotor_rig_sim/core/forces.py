@@ -236,6 +236,40 @@ def rub_force(
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
+def rub_jacobian(
+    pos_x: float, pos_y: float, vel_x: float, vel_y: float, omega: float,
+    clearance: float, stiffness: float, friction: float, disk_radius: float,
+) -> tuple[float, float, float, float, float, float, float, float]:
+    """Exact derivatives of `rub_force`: (∂Fx/∂X, ∂Fx/∂Y, ∂Fy/∂X, ∂Fy/∂Y, ∂Fx/∂Ẋ, ∂Fx/∂Ẏ,
+    ∂Fy/∂Ẋ, ∂Fy/∂Ẏ); zero inside the clearance (the one-sided kink at r = δ belongs to
+    the clear side)."""
+    r = math.sqrt(pos_x * pos_x + pos_y * pos_y)
+    if r <= clearance:
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    inv_r = 1.0 / r
+    nx = pos_x * inv_r
+    ny = pos_y * inv_r
+    normal = stiffness * (r - clearance)
+    slip = omega * disk_radius - vel_x * ny + vel_y * nx
+    th = math.tanh(slip / SLIP_VELOCITY_M_S)
+    tangential = friction * normal * th
+    # ∂n/∂(X, Y) = (I − n nᵀ)/r; ∂slip/∂(X, Y) = (ny, −nx)·(v·n)/r; ∂slip/∂(Ẋ, Ẏ) = (−ny, nx)
+    nxx, nxy, nyy = ny * ny * inv_r, -nx * ny * inv_r, nx * nx * inv_r
+    radial_v = (vel_x * nx + vel_y * ny) * inv_r
+    d_th = (1.0 - th * th) / SLIP_VELOCITY_M_S
+    d_t_slip = friction * normal * d_th               # ∂T/∂slip
+    t_x = friction * stiffness * nx * th + d_t_slip * ny * radial_v
+    t_y = friction * stiffness * ny * th - d_t_slip * nx * radial_v
+    fx_x = -stiffness * nx * nx - normal * nxx + t_x * ny + tangential * nxy
+    fx_y = -stiffness * ny * nx - normal * nxy + t_y * ny + tangential * nyy
+    fy_x = -stiffness * nx * ny - normal * nxy - t_x * nx - tangential * nxx
+    fy_y = -stiffness * ny * ny - normal * nyy - t_y * nx - tangential * nxy
+    t_u = -d_t_slip * ny
+    t_v = d_t_slip * nx
+    return fx_x, fx_y, fy_x, fy_y, t_u * ny, t_v * ny, -t_u * nx, -t_v * nx
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
 def unbalance_force(
     mass_eccentricity: float, theta: float, omega: float, omega_dot: float,
 ) -> tuple[float, float]:

@@ -16,7 +16,7 @@ import numpy as np
 from numba import njit
 
 from rotor_rig_sim.core.config import RigConfig
-from rotor_rig_sim.core.forces import oil_film_force, oil_film_jacobian, rub_force, unbalance_force_cs
+from rotor_rig_sim.core.forces import oil_film_force, oil_film_jacobian, rub_force, rub_jacobian, unbalance_force_cs
 
 N_STATE = 17
 THETA = 16
@@ -221,10 +221,11 @@ def station_jacobians(t: float, s: np.ndarray, p: np.ndarray, local: np.ndarray)
 
     Each station's force depends only on its own position and velocity (and a disk's
     unbalance on θ), so with the constant shaft (−K/m) and dampers (−c/m), read from p
-    where needed, this is the whole Jacobian. The oil film is differentiated exactly
-    (`oil_film_jacobian`), the stator, a rolling support and the film at journal-to-shell
-    contact by forward differences (5 evaluations, not 8; ~1e-7 relative error), the
-    unbalance exactly: its θ-derivative is the force a quarter turn ahead.
+    where needed, this is the whole Jacobian. The oil film and the stator are
+    differentiated exactly (`oil_film_jacobian`, `rub_jacobian`), a rolling support and the
+    film at journal-to-shell contact by forward differences (5 evaluations, not 8; ~1e-7
+    relative error), the unbalance exactly too: its θ-derivative is the force a quarter
+    turn ahead.
     """
     omega, omega_dot = speed_at(t, p)
     clearance = p[P_CLEARANCE]
@@ -246,10 +247,13 @@ def station_jacobians(t: float, s: np.ndarray, p: np.ndarray, local: np.ndarray)
             local[i, 8] = ux * inv_m
             local[i, 9] = uy * inv_m
         x, y, vx, vy = s[i], s[4 + i], s[8 + i], s[12 + i]
-        if (i == 1 or i == 2) and math.hypot(x, y) < 0.98 * p[P_RUB_DELTA_B + i - 1]:
-            local[i, 0:8] = 0.0   # a disk clear of its stator: no force to differentiate
+        if i == 1 or i == 2:
+            derivatives = rub_jacobian(x, y, vx, vy, omega, p[P_RUB_DELTA_B + i - 1], p[P_RUB_K],
+                                       p[P_RUB_F], p[P_DISK_RADIUS])
+            for column in range(8):
+                local[i, column] = derivatives[column] * inv_m
             continue
-        if (i == 0 or i == 3) and p[P_ROLLING + i // 3] < 0.5:
+        if p[P_ROLLING + i // 3] < 0.5:
             ok, fxx, fxy, fyx, fyy, fxu, fxv, fyu, fyv = oil_film_jacobian(
                 x, y, vx, vy, omega, p[P_FILM], clearance, p[P_CONTACT_RATIO])
             if ok:

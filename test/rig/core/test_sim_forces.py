@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from rotor_rig_sim.core.forces import (oil_film_force, oil_film_jacobian, rub_force, short_bearing_force_nd_full,
+from rotor_rig_sim.core.forces import (oil_film_force, oil_film_jacobian, rub_force, rub_jacobian,
+                                      short_bearing_force_nd_full,
                                       unbalance_force)
 
 
@@ -152,3 +153,28 @@ def test_the_film_jacobian_is_the_derivative_of_the_film_force():
         checked += 1
     assert checked == 500
     assert not oil_film_jacobian(0.96 * clearance, 0.0, 0.0, 0.0, 300.0, coefficient, clearance, ratio)[0]
+
+
+def test_the_rub_jacobian_is_the_derivative_of_the_rub_force():
+    """Against central differences of rub_force, sliding and near rolling without slip
+    (where the friction's tanh is steep); zero inside the clearance."""
+    rng = np.random.default_rng(3)
+    delta, kc, friction, radius = 0.3e-3, 7e6, 0.29, 0.15
+    for _ in range(500):
+        r, angle = delta * rng.uniform(1.01, 3.0), rng.uniform(0.0, 2.0 * math.pi)
+        x, y = r * math.cos(angle), r * math.sin(angle)
+        rolling = rng.uniform() < 0.3
+        omega = 0.0 if rolling else float(rng.choice([100.0, 1400.0]))
+        vx, vy = rng.normal(scale=0.005 if rolling else 0.5, size=2)
+        exact = np.array(rub_jacobian(x, y, vx, vy, omega, delta, kc, friction, radius))
+        columns = []
+        for k, h in enumerate((1e-7 * delta, 1e-7 * delta, 1e-6, 1e-6)):
+            e = np.eye(4)[k] * h
+            plus = rub_force(x + e[0], y + e[1], vx + e[2], vy + e[3], omega, delta, kc, friction, radius)
+            minus = rub_force(x - e[0], y - e[1], vx - e[2], vy - e[3], omega, delta, kc, friction, radius)
+            columns.append(((plus[0] - minus[0]) / (2 * h), (plus[1] - minus[1]) / (2 * h)))
+        numeric = np.array([columns[0][0], columns[1][0], columns[0][1], columns[1][1],
+                            columns[2][0], columns[3][0], columns[2][1], columns[3][1]])
+        for block in (slice(0, 4), slice(4, 8)):
+            assert np.abs(exact[block] - numeric[block]).max() < 1e-5 * max(np.abs(numeric[block]).max(), 1.0)
+    assert rub_jacobian(0.99 * delta, 0.0, 0.1, 0.2, 300.0, delta, kc, friction, radius) == (0.0,) * 8
