@@ -34,11 +34,14 @@ MAX_STEP_S = 1e-3
 # DP5 must stay index 0: it starts every run.
 INTEGRATORS = (integrate_samples, integrate_samples_stiff, integrate_samples_bs3)
 STEP_COST = (1.0, 2.2, 0.5)
-# Every this many blocks — and at once when a block costs 4× the one after the last
-# decision — the other integrators try the block in turn, each on a budget of 80 % of the
-# current one's cost; the first to finish within it takes over. Decisions use step counts
+# Every PROBE_EVERY_BLOCKS blocks — and at once when a block costs 4× more or less than the
+# one after the last decision — the other integrators try the block in turn, each on a
+# budget of 80 % of the current one's cost; the first to finish within it takes over. While
+# none does, the interval doubles up to PROBE_MAX_BLOCKS (two failed tries cost 1.6 blocks:
+# 6 % of a steady regime's time every 25 blocks, 1.6 % every 100). Decisions use step counts
 # only, so runs stay deterministic.
 PROBE_EVERY_BLOCKS = 25
+PROBE_MAX_BLOCKS = 100
 PROBE_MIN_STEPS = 40
 PROBE_COST_JUMP = 4.0
 
@@ -290,6 +293,7 @@ class RigSimulator:
         self._last_steps = 0
         self._decision_steps = math.inf   # steps of the first block after the last decision
         self._blocks_since_probe = PROBE_EVERY_BLOCKS   # decide on the second block
+        self._probe_interval = PROBE_EVERY_BLOCKS
         self._stats = np.zeros(3, dtype=np.int64)
         omega = self.parameters.speed_rpm * RPM_TO_RAD_S if at_speed else 0.0
         self._p = self._build(self.parameters, omega)
@@ -401,14 +405,19 @@ class RigSimulator:
         test_rig's 1X at 1500–1800 r/min: 1.2× faster than DP5).
         """
         self._blocks_since_probe += 1
-        due = self._blocks_since_probe >= PROBE_EVERY_BLOCKS \
-            or self._last_steps > PROBE_COST_JUMP * self._decision_steps
+        decided = self._decision_steps
+        jumped = math.isfinite(decided) and not decided / PROBE_COST_JUMP <= self._last_steps <= PROBE_COST_JUMP * decided
+        if jumped:
+            self._probe_interval = PROBE_EVERY_BLOCKS
+        due = self._blocks_since_probe >= self._probe_interval or jumped
         if due and self._last_steps >= PROBE_MIN_STEPS:
             self._blocks_since_probe = 0
             self._decision_steps = math.inf
             for other in range(len(INTEGRATORS)):
                 if other != self._method and self._try_method(other, t0, n_samples, samples):
+                    self._probe_interval = PROBE_EVERY_BLOCKS
                     return
+            self._probe_interval = min(2 * self._probe_interval, PROBE_MAX_BLOCKS)
         before = int(self._stats[STAT_STEPS])
         method = self._method
         self._h[method] = INTEGRATORS[method](self._state, t0, self.sample_dt, n_samples, self._p,
