@@ -15,7 +15,8 @@ from numba import njit
 
 from rotor_rig_sim.core.config import PRELOAD_MAX_N, RigConfig
 from rotor_rig_sim.core.explicit import integrate_samples_bs3
-from rotor_rig_sim.core.integrator import STAT_FORCED, STAT_REJECTED, STAT_STEPS, integrate_samples, integrate_samples_stiff
+from rotor_rig_sim.core.integrator import STAT_FORCED, STAT_REJECTED, STAT_STEPS, integrate_samples
+from rotor_rig_sim.core.rosenbrock import integrate_samples_stiff
 from rotor_rig_sim.core.probe_faults import FAULT_KINDS, ProbeFaults, apply_probe_faults
 from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, P_CONTACT_RATIO, P_RUB_DELTA_B, THETA, build_parameters, \
     set_speed_profile, speed_at

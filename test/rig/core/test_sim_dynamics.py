@@ -10,8 +10,8 @@ import pytest
 from rotor_rig_sim.core import linear
 from rotor_rig_sim.core.config import load_config
 from rotor_rig_sim.core.forces import oil_film_force
-from rotor_rig_sim.core.integrator import (RD_GAMMA, _factor, _stage_solve, _theta_response, integrate_samples,
-                                           integrate_samples_stiff)
+from rotor_rig_sim.core.integrator import integrate_samples
+from rotor_rig_sim.core.rosenbrock import RD_GAMMA, _factor, _stage_solve, _theta_response, integrate_samples_stiff
 from rotor_rig_sim.core.model import N_STATE, THETA, build_parameters, rhs, station_jacobians
 from rotor_rig_sim.core.simulator import DEFAULT_TOLERANCE, LiveParameters, RigSimulator
 from rotor_rig_sim.analysis.sweep import point_parameters, run_sweep

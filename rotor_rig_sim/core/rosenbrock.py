@@ -1,0 +1,308 @@
+"""RODAS4: the linearly implicit stepper for stiff motion.
+
+When a journal orbits near the shell its squeeze film is a very stiff damper on a light
+mass, and explicit steps are limited by stability, not accuracy (330 000 a simulated second
+in paper_rig's whirl with rub). A Rosenbrock method treats the film's (and the stator's)
+linearisation implicitly, so steps follow accuracy (about 6 000 there). Same interface,
+error norm and sampling as `integrator.integrate_samples`. Its linear systems are 8×8,
+solved as a 4×4 array of 2×2 station blocks: only the shaft couples stations.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from rotor_rig_sim.core.integrator import (MIN_STEP_S, PI_BETA, STAT_FORCED, STAT_REJECTED, STAT_STEPS,
+                                           VELOCITY_SCALE_MIN_RAD_S, _error_norm, _hermite_samples,
+                                           _pi_factor, _retry_step, _sample_at_step)
+from rotor_rig_sim.core.model import (N_STATE, P_CLEARANCE, P_DAMP, P_INV_MASS, P_K, THETA, rhs, speed_at,
+                                      station_jacobians)
+
+# RODAS4 (Hairer & Wanner, Solving ODEs II, §IV.7; the coefficients of their code RODAS):
+# 6 stages, order 4 with an embedded order-3 solution, L-stable and stiffly accurate, in
+# the transformed variables u_i of their eq. 7.25:
+#   (I − hγJ) u_i = hγ [f(t + c_i h, y + Σ_j a_ij u_j) + d_i h ∂f/∂t] + γ Σ_j c_ij u_j,
+# y_new = y + Σ_j a_6j u_j + u_6 and the local error estimate is u_6. A Rosenbrock method
+# (not a W-method) needs the true Jacobian J for its order: `station_jacobians`.
+RD_GAMMA = 0.25
+RD_ALPHA = 0.25 - 0.75 * PI_BETA     # PI control for the embedded local error of order 4
+RD_A21 = 1.544
+RD_A31, RD_A32 = 0.9466785280815826, 0.2557011698983284
+RD_A41, RD_A42, RD_A43 = 3.314825187068521, 2.896124015972201, 0.9986419139977817
+RD_A51, RD_A52, RD_A53, RD_A54 = 1.221224509226641, 6.019134481288629, 12.53708332932087, -0.6878860361058950
+RD_C21 = -5.6688
+RD_C31, RD_C32 = -2.430093356833875, -0.2063599157091915
+RD_C41, RD_C42, RD_C43 = -0.1073529058151375, -9.594562251023355, -20.47028614809616
+RD_C51, RD_C52, RD_C53, RD_C54 = 7.496443313967647, -10.24680431464352, -33.99990352819905, 11.70890893206160
+RD_C61, RD_C62, RD_C63, RD_C64, RD_C65 = (8.083246795921522, -7.981132988064893, -31.52159432874371,
+                                          16.31930543123136, -6.058818238834054)
+RD_T2, RD_T3, RD_T4 = 0.386, 0.21, 0.63           # stage times c_i (stages 5 and 6 at t + h)
+RD_D1, RD_D2, RD_D3, RD_D4 = 0.25, -0.1043, 0.1035, -0.0362   # d_i (0 for stages 5 and 6)
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _factor(local: np.ndarray, p: np.ndarray, hg: float, lu: np.ndarray) -> None:
+    """Block LU of the velocity Schur complement S = I − hγ·Dv − (hγ)²·Dp, in place in lu.
+
+    Dp, Dv are ∂(accelerations)/∂(positions, velocities): the shaft's −K/m and the dampers'
+    −c/m plus each station's own 2×2 force derivatives (`station_jacobians`). Ordered by
+    station, S is a 4×4 array of 2×2 blocks (lu[2i + a, 2j + b]); off the diagonal only the
+    shaft couples stations. Eliminated without pivoting: S is the identity plus the step's
+    small part, block-diagonally dominant (K is a chain of springs, the film and the stator
+    add damping and stiffness to their own block), and a step whose solve fails to be
+    finite is retried shorter, where S tends to I. The diagonal blocks are stored
+    inverted, the eliminated lower blocks as multipliers.
+    """
+    hg2 = hg * hg
+    for i in range(4):
+        inv_m = p[P_INV_MASS + i]
+        for j in range(4):
+            coupling = hg2 * p[P_K + 4 * i + j] * inv_m
+            lu[2 * i, 2 * j] = coupling
+            lu[2 * i, 2 * j + 1] = 0.0
+            lu[2 * i + 1, 2 * j] = 0.0
+            lu[2 * i + 1, 2 * j + 1] = coupling
+        damping = 1.0 + hg * p[P_DAMP + i] * inv_m
+        for a in range(2):
+            for b in range(2):
+                lu[2 * i + a, 2 * i + b] -= hg * local[i, 4 + 2 * a + b] + hg2 * local[i, 2 * a + b]
+            lu[2 * i + a, 2 * i + a] += damping
+    for k in range(4):
+        r, c = 2 * k, 2 * k
+        a, b, cc, d = lu[r, c], lu[r, c + 1], lu[r + 1, c], lu[r + 1, c + 1]
+        inv_det = 1.0 / (a * d - b * cc)
+        lu[r, c], lu[r, c + 1] = d * inv_det, -b * inv_det
+        lu[r + 1, c], lu[r + 1, c + 1] = -cc * inv_det, a * inv_det
+        for i in range(k + 1, 4):
+            ri = 2 * i
+            # multiplier L = S_ik · S_kk⁻¹
+            l00 = lu[ri, c] * lu[r, c] + lu[ri, c + 1] * lu[r + 1, c]
+            l01 = lu[ri, c] * lu[r, c + 1] + lu[ri, c + 1] * lu[r + 1, c + 1]
+            l10 = lu[ri + 1, c] * lu[r, c] + lu[ri + 1, c + 1] * lu[r + 1, c]
+            l11 = lu[ri + 1, c] * lu[r, c + 1] + lu[ri + 1, c + 1] * lu[r + 1, c + 1]
+            lu[ri, c], lu[ri, c + 1], lu[ri + 1, c], lu[ri + 1, c + 1] = l00, l01, l10, l11
+            for j in range(k + 1, 4):
+                cj = 2 * j
+                u00, u01, u10, u11 = lu[r, cj], lu[r, cj + 1], lu[r + 1, cj], lu[r + 1, cj + 1]
+                lu[ri, cj] -= l00 * u00 + l01 * u10
+                lu[ri, cj + 1] -= l00 * u01 + l01 * u11
+                lu[ri + 1, cj] -= l10 * u00 + l11 * u10
+                lu[ri + 1, cj + 1] -= l10 * u01 + l11 * u11
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _solve_factored(lu: np.ndarray, z: np.ndarray) -> None:
+    """z = S⁻¹ z (8 values in station order) with S factored in place by `_factor`."""
+    for i in range(1, 4):          # forward: z_i −= L_ij z_j
+        for j in range(i):
+            z0, z1 = z[2 * j], z[2 * j + 1]
+            z[2 * i] -= lu[2 * i, 2 * j] * z0 + lu[2 * i, 2 * j + 1] * z1
+            z[2 * i + 1] -= lu[2 * i + 1, 2 * j] * z0 + lu[2 * i + 1, 2 * j + 1] * z1
+    for i in range(3, -1, -1):     # back: x_i = S_ii⁻¹ (z_i − Σ U_ij x_j)
+        for j in range(i + 1, 4):
+            x0, x1 = z[2 * j], z[2 * j + 1]
+            z[2 * i] -= lu[2 * i, 2 * j] * x0 + lu[2 * i, 2 * j + 1] * x1
+            z[2 * i + 1] -= lu[2 * i + 1, 2 * j] * x0 + lu[2 * i + 1, 2 * j + 1] * x1
+        z0, z1 = z[2 * i], z[2 * i + 1]
+        z[2 * i] = lu[2 * i, 2 * i] * z0 + lu[2 * i, 2 * i + 1] * z1
+        z[2 * i + 1] = lu[2 * i + 1, 2 * i] * z0 + lu[2 * i + 1, 2 * i + 1] * z1
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _theta_response(lu: np.ndarray, local: np.ndarray, hg: float, w: np.ndarray, z: np.ndarray) -> None:
+    """w = (I − hγJ)⁻¹ e_θ: J's θ column is the unbalance's ∂a/∂θ (local[:, 8:10]) and its θ
+    row is zero, so a stage solve is linear in r_θ and needs this one vector per factor."""
+    for i in range(4):
+        z[2 * i] = hg * local[i, 8]
+        z[2 * i + 1] = hg * local[i, 9]
+    _solve_factored(lu, z)
+    for i in range(4):
+        w[8 + i] = z[2 * i]
+        w[12 + i] = z[2 * i + 1]
+        w[i] = hg * z[2 * i]
+        w[4 + i] = hg * z[2 * i + 1]
+    w[THETA] = 1.0
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def _block(lu: np.ndarray, i: int, j: int, a: float, b: float) -> tuple[float, float]:
+    """Block (i, j) of lu times the 2-vector (a, b)."""
+    return (lu[2 * i, 2 * j] * a + lu[2 * i, 2 * j + 1] * b,
+            lu[2 * i + 1, 2 * j] * a + lu[2 * i + 1, 2 * j + 1] * b)
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def _accel_change(p: np.ndarray, local: np.ndarray, i: int, x: tuple, y: tuple) -> tuple[float, float]:
+    """Station i's row of Dp applied to the position vector (x, y): (−K x / m + local)."""
+    k = P_K + 4 * i
+    inv_m = p[P_INV_MASS + i]
+    sx = p[k] * x[0] + p[k + 1] * x[1] + p[k + 2] * x[2] + p[k + 3] * x[3]
+    sy = p[k] * y[0] + p[k + 1] * y[1] + p[k + 2] * y[2] + p[k + 3] * y[3]
+    return (-sx * inv_m + local[i, 0] * x[i] + local[i, 1] * y[i],
+            -sy * inv_m + local[i, 2] * x[i] + local[i, 3] * y[i])
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _stage_solve(lu: np.ndarray, local: np.ndarray, p: np.ndarray, hg: float, w: np.ndarray,
+                 r: np.ndarray, k: np.ndarray) -> None:
+    """k = (I − hγJ)⁻¹ r for J = [[0, I, Dθ], [Dp, Dv, ·], [0, 0, 0]] over (positions,
+    velocities, θ): S k_vel = r_vel + hγ·Dp·r_pos, k_pos = r_pos + hγ·k_vel, plus r_θ times
+    the θ response w (`_theta_response`), with S factored by `_factor`.
+
+    Written straight-line in locals, as `model.rhs_at` is: the compiler cannot know that
+    r, k and lu are different arrays, and would reload through memory after every store.
+    """
+    x = (r[0], r[1], r[2], r[3])
+    y = (r[4], r[5], r[6], r[7])
+    r_theta = r[THETA]
+    ax0, ay0 = _accel_change(p, local, 0, x, y)
+    ax1, ay1 = _accel_change(p, local, 1, x, y)
+    ax2, ay2 = _accel_change(p, local, 2, x, y)
+    ax3, ay3 = _accel_change(p, local, 3, x, y)
+    a0, b0 = r[8] + hg * ax0, r[12] + hg * ay0
+    a1, b1 = r[9] + hg * ax1, r[13] + hg * ay1
+    a2, b2 = r[10] + hg * ax2, r[14] + hg * ay2
+    a3, b3 = r[11] + hg * ax3, r[15] + hg * ay3
+    # forward: z_i −= L_ij z_j
+    c, d = _block(lu, 1, 0, a0, b0)
+    a1, b1 = a1 - c, b1 - d
+    c, d = _block(lu, 2, 0, a0, b0)
+    e, f = _block(lu, 2, 1, a1, b1)
+    a2, b2 = a2 - c - e, b2 - d - f
+    c, d = _block(lu, 3, 0, a0, b0)
+    e, f = _block(lu, 3, 1, a1, b1)
+    g, h = _block(lu, 3, 2, a2, b2)
+    a3, b3 = a3 - c - e - g, b3 - d - f - h
+    # back: x_i = S_ii⁻¹ (z_i − Σ_j>i U_ij x_j)
+    a3, b3 = _block(lu, 3, 3, a3, b3)
+    c, d = _block(lu, 2, 3, a3, b3)
+    a2, b2 = _block(lu, 2, 2, a2 - c, b2 - d)
+    c, d = _block(lu, 1, 3, a3, b3)
+    e, f = _block(lu, 1, 2, a2, b2)
+    a1, b1 = _block(lu, 1, 1, a1 - c - e, b1 - d - f)
+    c, d = _block(lu, 0, 3, a3, b3)
+    e, f = _block(lu, 0, 2, a2, b2)
+    g, h = _block(lu, 0, 1, a1, b1)
+    a0, b0 = _block(lu, 0, 0, a0 - c - e - g, b0 - d - f - h)
+    k[8], k[9], k[10], k[11] = a0 + r_theta * w[8], a1 + r_theta * w[9], a2 + r_theta * w[10], a3 + r_theta * w[11]
+    k[12], k[13], k[14], k[15] = (b0 + r_theta * w[12], b1 + r_theta * w[13], b2 + r_theta * w[14],
+                                  b3 + r_theta * w[15])
+    k[0], k[1], k[2], k[3] = (x[0] + hg * a0 + r_theta * w[0], x[1] + hg * a1 + r_theta * w[1],
+                              x[2] + hg * a2 + r_theta * w[2], x[3] + hg * a3 + r_theta * w[3])
+    k[4], k[5], k[6], k[7] = (y[0] + hg * b0 + r_theta * w[4], y[1] + hg * b1 + r_theta * w[5],
+                              y[2] + hg * b2 + r_theta * w[6], y[3] + hg * b3 + r_theta * w[7])
+    k[THETA] = r_theta
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_samples: int,
+                            p: np.ndarray, h: float, tolerance: float, max_step: float,
+                            out: np.ndarray, stats: np.ndarray, max_steps: int = -1) -> float:
+    """As `integrate_samples`, with the linearly implicit RODAS4 method.
+
+    The squeeze film at a journal near the shell is a very stiff damper on a light mass;
+    explicit steps must then be tiny for stability alone. This method treats the film's
+    (and the rub's) linearisation implicitly, so steps follow accuracy. Samples between
+    steps come from cubic Hermite interpolation of the end-point derivatives.
+    """
+    n = N_STATE
+    f0 = np.empty(n); f1 = np.empty(n); fs = np.empty(n); ft = np.zeros(n)
+    u1 = np.empty(n); u2 = np.empty(n); u3 = np.empty(n); u4 = np.empty(n)
+    u5 = np.empty(n); u6 = np.empty(n)
+    y1 = np.empty(n); ys = np.empty(n); r = np.empty(n); w = np.empty(n); z = np.empty(8)
+    local = np.empty((4, 10)); lu = np.empty((8, 8))
+    clearance = p[P_CLEARANCE]
+    g = RD_GAMMA
+    t = t0
+    t_end = t0 + n_samples * sample_dt
+    next_sample = 0
+    taken = 0
+    error_old = 1e-4
+    rhs(t, state, p, f0)
+    while True:
+        next_sample = _sample_at_step(out, state, t0, sample_dt, n_samples, next_sample, t)
+        if t >= t_end - 1e-15:
+            break
+        h = min(h, max_step, t_end - t)
+        station_jacobians(t, state, p, local)
+        omega, omega_dot = speed_at(t, p)
+        if omega_dot != 0.0:   # during a speed ramp f depends on t: ∂f/∂t by a forward difference
+            dt = 1e-7 * max(omega, VELOCITY_SCALE_MIN_RAD_S) / abs(omega_dot)
+            rhs(t + dt, state, p, fs)
+            for i in range(n):
+                ft[i] = (fs[i] - f0[i]) / dt
+        else:
+            ft[:] = 0.0
+        rejected = False
+        while True:
+            hg = h * g
+            hh = h * hg
+            _factor(local, p, hg, lu)
+            _theta_response(lu, local, hg, w, z)
+            for i in range(n):
+                r[i] = hg * f0[i] + RD_D1 * hh * ft[i]
+            _stage_solve(lu, local, p, hg, w, r, u1)
+            for i in range(n):
+                ys[i] = state[i] + RD_A21 * u1[i]
+            rhs(t + RD_T2 * h, ys, p, fs)
+            for i in range(n):
+                r[i] = hg * fs[i] + RD_D2 * hh * ft[i] + g * (RD_C21 * u1[i])
+            _stage_solve(lu, local, p, hg, w, r, u2)
+            for i in range(n):
+                ys[i] = state[i] + RD_A31 * u1[i] + RD_A32 * u2[i]
+            rhs(t + RD_T3 * h, ys, p, fs)
+            for i in range(n):
+                r[i] = hg * fs[i] + RD_D3 * hh * ft[i] + g * (RD_C31 * u1[i] + RD_C32 * u2[i])
+            _stage_solve(lu, local, p, hg, w, r, u3)
+            for i in range(n):
+                ys[i] = state[i] + RD_A41 * u1[i] + RD_A42 * u2[i] + RD_A43 * u3[i]
+            rhs(t + RD_T4 * h, ys, p, fs)
+            for i in range(n):
+                r[i] = (hg * fs[i] + RD_D4 * hh * ft[i]
+                        + g * (RD_C41 * u1[i] + RD_C42 * u2[i] + RD_C43 * u3[i]))
+            _stage_solve(lu, local, p, hg, w, r, u4)
+            for i in range(n):
+                ys[i] = state[i] + RD_A51 * u1[i] + RD_A52 * u2[i] + RD_A53 * u3[i] + RD_A54 * u4[i]
+            rhs(t + h, ys, p, fs)
+            for i in range(n):
+                r[i] = hg * fs[i] + g * (RD_C51 * u1[i] + RD_C52 * u2[i] + RD_C53 * u3[i] + RD_C54 * u4[i])
+            _stage_solve(lu, local, p, hg, w, r, u5)
+            for i in range(n):
+                ys[i] += u5[i]
+            rhs(t + h, ys, p, fs)
+            for i in range(n):
+                r[i] = hg * fs[i] + g * (RD_C61 * u1[i] + RD_C62 * u2[i] + RD_C63 * u3[i]
+                                         + RD_C64 * u4[i] + RD_C65 * u5[i])
+            _stage_solve(lu, local, p, hg, w, r, u6)
+            finite = True
+            for i in range(n):
+                y1[i] = ys[i] + u6[i]
+                if not math.isfinite(y1[i]):
+                    finite = False
+            error = _error_norm(state, y1, u6, clearance, omega, tolerance) if finite else math.inf
+            if error <= 1.0 or (h <= MIN_STEP_S and finite):
+                if error > 1.0:
+                    stats[STAT_FORCED] += 1
+                break
+            stats[STAT_REJECTED] += 1
+            rejected = True
+            h = _retry_step(h, error, finite, RD_ALPHA)
+        t_new = t + h
+        rhs(t_new, y1, p, f1)
+        next_sample = _hermite_samples(out, state, y1, f0, f1, t, h, t0, sample_dt, n_samples,
+                                       next_sample)
+        t = t_new
+        for i in range(n):
+            state[i] = y1[i]
+            f0[i] = f1[i]
+        stats[STAT_STEPS] += 1
+        taken += 1
+        error = max(error, 1e-4)
+        h = h * _pi_factor(error, error_old, rejected, RD_ALPHA)
+        error_old = error
+        if max_steps >= 0 and taken >= max_steps and t < t_end - 1e-15:
+            return -1.0
+    return h
