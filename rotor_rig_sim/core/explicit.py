@@ -15,9 +15,8 @@ import math
 import numpy as np
 from numba import njit
 
-from rotor_rig_sim.core.integrator import (MIN_STEP_S, PI_BETA, STAT_FORCED, STAT_REJECTED,
-                                           STAT_STEPS, _error_norm, _hermite_samples, _pi_factor,
-                                           _retry_step, _sample_at_step)
+from rotor_rig_sim.core.integrator import (PI_BETA, STAT_STEPS, _error_norm, _hermite_samples, _next_step,
+                                           _retry_step, _sample_at_step, _step_stands)
 from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, rhs, speed_at
 
 # Bogacki & Shampine (1989): c = (0, 1/2, 3/4, 1); b = (2/9, 1/3, 4/9); the error weights are
@@ -68,11 +67,8 @@ def integrate_samples_bs3(state: np.ndarray, t0: float, sample_dt: float, n_samp
                 error = _error_norm(state, y1, err, clearance, omega, tolerance)
             else:
                 error = math.inf
-            if error <= 1.0 or (h <= MIN_STEP_S and finite):
-                if error > 1.0:
-                    stats[STAT_FORCED] += 1
+            if _step_stands(error, h, finite, stats):
                 break
-            stats[STAT_REJECTED] += 1
             rejected = True
             h = _retry_step(h, error, finite, BS_ALPHA)
         next_sample = _hermite_samples(out, state, y1, k1, k4, t, h, t0, sample_dt, n_samples,
@@ -83,9 +79,7 @@ def integrate_samples_bs3(state: np.ndarray, t0: float, sample_dt: float, n_samp
             k1[i] = k4[i]
         stats[STAT_STEPS] += 1
         taken += 1
-        error = max(error, 1e-4)
-        h = h * _pi_factor(error, error_old, rejected, BS_ALPHA)   # PI control, as in DP5
-        error_old = error
+        h, error_old = _next_step(h, error, error_old, rejected, BS_ALPHA)   # PI control, as in DP5
         if max_steps >= 0 and taken >= max_steps and t < t_end - 1e-15:
             return -1.0
     return h

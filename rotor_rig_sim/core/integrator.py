@@ -118,6 +118,26 @@ def _pi_factor(error: float, error_old: float, rejected: bool, alpha: float) -> 
     return min(factor, 1.0) if rejected else factor
 
 
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def _step_stands(error: float, h: float, finite: bool, stats: np.ndarray) -> bool:
+    """Whether a tried step is accepted: error norm ≤ 1, or finite at the minimum step size
+    (counted as forced); a rejection is counted."""
+    if error <= 1.0 or (h <= MIN_STEP_S and finite):
+        if error > 1.0:
+            stats[STAT_FORCED] += 1
+        return True
+    stats[STAT_REJECTED] += 1
+    return False
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def _next_step(h: float, error: float, error_old: float, rejected: bool,
+               alpha: float) -> tuple[float, float]:
+    """After an accepted step: the next step size (PI control) and the error to remember."""
+    error = max(error, 1e-4)
+    return h * _pi_factor(error, error_old, rejected, alpha), error
+
+
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
 def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples: int,
                       p: np.ndarray, h: float, tolerance: float, max_step: float,
@@ -178,11 +198,8 @@ def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples:
                 error = _error_norm(state, y1, err, clearance, omega, tolerance)
             else:
                 error = math.inf
-            if error <= 1.0 or (h <= MIN_STEP_S and finite):
-                if error > 1.0:
-                    stats[STAT_FORCED] += 1
+            if _step_stands(error, h, finite, stats):
                 break
-            stats[STAT_REJECTED] += 1
             rejected = True
             h = _retry_step(h, error, finite, PI_ALPHA)
         # Dense output for the samples inside (t, t + h].
@@ -203,9 +220,7 @@ def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples:
             k1[i] = k7[i]
         stats[STAT_STEPS] += 1
         taken += 1
-        error = max(error, 1e-4)
-        h = h * _pi_factor(error, error_old, rejected, PI_ALPHA)
-        error_old = error
+        h, error_old = _next_step(h, error, error_old, rejected, PI_ALPHA)
         if max_steps >= 0 and taken >= max_steps and t < t_end - 1e-15:
             return -1.0
     return h

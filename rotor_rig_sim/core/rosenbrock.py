@@ -15,9 +15,9 @@ import math
 import numpy as np
 from numba import njit
 
-from rotor_rig_sim.core.integrator import (MIN_STEP_S, PI_BETA, STAT_FORCED, STAT_REJECTED, STAT_STEPS,
-                                           VELOCITY_SCALE_MIN_RAD_S, _error_norm, _hermite_samples,
-                                           _pi_factor, _retry_step, _sample_at_step)
+from rotor_rig_sim.core.integrator import (PI_BETA, STAT_STEPS, VELOCITY_SCALE_MIN_RAD_S, _error_norm,
+                                           _hermite_samples, _next_step, _retry_step, _sample_at_step,
+                                           _step_stands)
 from rotor_rig_sim.core.model import (N_STATE, P_CLEARANCE, P_DAMP, P_INV_MASS, P_K, THETA, rhs, speed_at,
                                       station_jacobians)
 
@@ -283,11 +283,8 @@ def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_sa
                 if not math.isfinite(y1[i]):
                     finite = False
             error = _error_norm(state, y1, u6, clearance, omega, tolerance) if finite else math.inf
-            if error <= 1.0 or (h <= MIN_STEP_S and finite):
-                if error > 1.0:
-                    stats[STAT_FORCED] += 1
+            if _step_stands(error, h, finite, stats):
                 break
-            stats[STAT_REJECTED] += 1
             rejected = True
             h = _retry_step(h, error, finite, RD_ALPHA)
         t_new = t + h
@@ -300,9 +297,7 @@ def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_sa
             f0[i] = f1[i]
         stats[STAT_STEPS] += 1
         taken += 1
-        error = max(error, 1e-4)
-        h = h * _pi_factor(error, error_old, rejected, RD_ALPHA)
-        error_old = error
+        h, error_old = _next_step(h, error, error_old, rejected, RD_ALPHA)
         if max_steps >= 0 and taken >= max_steps and t < t_end - 1e-15:
             return -1.0
     return h
