@@ -277,3 +277,27 @@ def test_heavy_rub_and_high_friction_stay_finite(test_rig):
         block, state = sim.advance(200)
         assert np.isfinite(block.displacement_um).all()
     assert state.rub_contact_c
+
+
+def test_integrator_tries_back_off_in_a_steady_regime_and_resume_when_it_changes(test_rig, monkeypatch):
+    """While no other integrator can take a steady block, tries come after 25, 50, then every
+    100 blocks; a 4× change of cost (the speed stepped into whirl) brings one at once."""
+    tried_at = []
+    original = RigSimulator._try_method
+
+    def counting(self, other, t0, n_samples, samples):
+        tried_at.append(round(self.time_s / 0.02))
+        return original(self, other, t0, n_samples, samples)
+
+    monkeypatch.setattr(RigSimulator, "_try_method", counting)
+    sim = RigSimulator(test_rig, LiveParameters.from_config(test_rig, speed_rpm=1500.0))
+    for _ in range(400):
+        sim.advance(200)
+    probes = sorted(set(tried_at))
+    gaps = np.diff(probes)
+    assert list(gaps[-5:]) == [25, 50, 100, 100, 100], probes
+    tried_at.clear()
+    sim.set_parameters(speed_rpm=3000.0)
+    for _ in range(100):
+        sim.advance(200)
+    assert tried_at and min(tried_at) < probes[-1] + 100, (probes[-1], tried_at)
