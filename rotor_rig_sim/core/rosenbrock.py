@@ -93,40 +93,6 @@ def _factor(local: np.ndarray, p: np.ndarray, hg: float, lu: np.ndarray) -> None
                 lu[ri + 1, cj + 1] -= l10 * u01 + l11 * u11
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
-def _solve_factored(lu: np.ndarray, z: np.ndarray) -> None:
-    """z = S⁻¹ z (8 values in station order) with S factored in place by `_factor`."""
-    for i in range(1, 4):          # forward: z_i −= L_ij z_j
-        for j in range(i):
-            z0, z1 = z[2 * j], z[2 * j + 1]
-            z[2 * i] -= lu[2 * i, 2 * j] * z0 + lu[2 * i, 2 * j + 1] * z1
-            z[2 * i + 1] -= lu[2 * i + 1, 2 * j] * z0 + lu[2 * i + 1, 2 * j + 1] * z1
-    for i in range(3, -1, -1):     # back: x_i = S_ii⁻¹ (z_i − Σ U_ij x_j)
-        for j in range(i + 1, 4):
-            x0, x1 = z[2 * j], z[2 * j + 1]
-            z[2 * i] -= lu[2 * i, 2 * j] * x0 + lu[2 * i, 2 * j + 1] * x1
-            z[2 * i + 1] -= lu[2 * i + 1, 2 * j] * x0 + lu[2 * i + 1, 2 * j + 1] * x1
-        z0, z1 = z[2 * i], z[2 * i + 1]
-        z[2 * i] = lu[2 * i, 2 * i] * z0 + lu[2 * i, 2 * i + 1] * z1
-        z[2 * i + 1] = lu[2 * i + 1, 2 * i] * z0 + lu[2 * i + 1, 2 * i + 1] * z1
-
-
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
-def _theta_response(lu: np.ndarray, local: np.ndarray, hg: float, w: np.ndarray, z: np.ndarray) -> None:
-    """w = (I − hγJ)⁻¹ e_θ: J's θ column is the unbalance's ∂a/∂θ (local[:, 8:10]) and its θ
-    row is zero, so a stage solve is linear in r_θ and needs this one vector per factor."""
-    for i in range(4):
-        z[2 * i] = hg * local[i, 8]
-        z[2 * i + 1] = hg * local[i, 9]
-    _solve_factored(lu, z)
-    for i in range(4):
-        w[8 + i] = z[2 * i]
-        w[12 + i] = z[2 * i + 1]
-        w[i] = hg * z[2 * i]
-        w[4 + i] = hg * z[2 * i + 1]
-    w[THETA] = 1.0
-
-
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
 def _block(lu: np.ndarray, i: int, j: int, a: float, b: float) -> tuple[float, float]:
     """Block (i, j) of lu times the 2-vector (a, b)."""
@@ -143,6 +109,35 @@ def _accel_change(p: np.ndarray, local: np.ndarray, i: int, x: tuple, y: tuple) 
     sy = p[k] * y[0] + p[k + 1] * y[1] + p[k + 2] * y[2] + p[k + 3] * y[3]
     return (-sx * inv_m + local[i, 0] * x[i] + local[i, 1] * y[i],
             -sy * inv_m + local[i, 2] * x[i] + local[i, 3] * y[i])
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def _substitute(lu: np.ndarray, a0: float, b0: float, a1: float, b1: float, a2: float, b2: float,
+                a3: float, b3: float) -> tuple[float, float, float, float, float, float, float, float]:
+    """S⁻¹ z for z = (a_i, b_i) per station, S factored by `_factor` (straight-line, in
+    locals: the compiler cannot know that lu and the callers' arrays differ)."""
+    # forward: z_i −= L_ij z_j
+    c, d = _block(lu, 1, 0, a0, b0)
+    a1, b1 = a1 - c, b1 - d
+    c, d = _block(lu, 2, 0, a0, b0)
+    e, f = _block(lu, 2, 1, a1, b1)
+    a2, b2 = a2 - c - e, b2 - d - f
+    c, d = _block(lu, 3, 0, a0, b0)
+    e, f = _block(lu, 3, 1, a1, b1)
+    g, h = _block(lu, 3, 2, a2, b2)
+    a3, b3 = a3 - c - e - g, b3 - d - f - h
+    # back: x_i = S_ii⁻¹ (z_i − Σ_j>i U_ij x_j)
+    a3, b3 = _block(lu, 3, 3, a3, b3)
+    c, d = _block(lu, 2, 3, a3, b3)
+    a2, b2 = _block(lu, 2, 2, a2 - c, b2 - d)
+    c, d = _block(lu, 1, 3, a3, b3)
+    e, f = _block(lu, 1, 2, a2, b2)
+    a1, b1 = _block(lu, 1, 1, a1 - c - e, b1 - d - f)
+    c, d = _block(lu, 0, 3, a3, b3)
+    e, f = _block(lu, 0, 2, a2, b2)
+    g, h = _block(lu, 0, 1, a1, b1)
+    a0, b0 = _block(lu, 0, 0, a0 - c - e - g, b0 - d - f - h)
+    return a0, b0, a1, b1, a2, b2, a3, b3
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
@@ -166,27 +161,7 @@ def _stage_solve(lu: np.ndarray, local: np.ndarray, p: np.ndarray, hg: float, w:
     a1, b1 = r[9] + hg * ax1, r[13] + hg * ay1
     a2, b2 = r[10] + hg * ax2, r[14] + hg * ay2
     a3, b3 = r[11] + hg * ax3, r[15] + hg * ay3
-    # forward: z_i −= L_ij z_j
-    c, d = _block(lu, 1, 0, a0, b0)
-    a1, b1 = a1 - c, b1 - d
-    c, d = _block(lu, 2, 0, a0, b0)
-    e, f = _block(lu, 2, 1, a1, b1)
-    a2, b2 = a2 - c - e, b2 - d - f
-    c, d = _block(lu, 3, 0, a0, b0)
-    e, f = _block(lu, 3, 1, a1, b1)
-    g, h = _block(lu, 3, 2, a2, b2)
-    a3, b3 = a3 - c - e - g, b3 - d - f - h
-    # back: x_i = S_ii⁻¹ (z_i − Σ_j>i U_ij x_j)
-    a3, b3 = _block(lu, 3, 3, a3, b3)
-    c, d = _block(lu, 2, 3, a3, b3)
-    a2, b2 = _block(lu, 2, 2, a2 - c, b2 - d)
-    c, d = _block(lu, 1, 3, a3, b3)
-    e, f = _block(lu, 1, 2, a2, b2)
-    a1, b1 = _block(lu, 1, 1, a1 - c - e, b1 - d - f)
-    c, d = _block(lu, 0, 3, a3, b3)
-    e, f = _block(lu, 0, 2, a2, b2)
-    g, h = _block(lu, 0, 1, a1, b1)
-    a0, b0 = _block(lu, 0, 0, a0 - c - e - g, b0 - d - f - h)
+    a0, b0, a1, b1, a2, b2, a3, b3 = _substitute(lu, a0, b0, a1, b1, a2, b2, a3, b3)
     k[8], k[9], k[10], k[11] = a0 + r_theta * w[8], a1 + r_theta * w[9], a2 + r_theta * w[10], a3 + r_theta * w[11]
     k[12], k[13], k[14], k[15] = (b0 + r_theta * w[12], b1 + r_theta * w[13], b2 + r_theta * w[14],
                                   b3 + r_theta * w[15])
@@ -195,6 +170,20 @@ def _stage_solve(lu: np.ndarray, local: np.ndarray, p: np.ndarray, hg: float, w:
     k[4], k[5], k[6], k[7] = (y[0] + hg * b0 + r_theta * w[4], y[1] + hg * b1 + r_theta * w[5],
                               y[2] + hg * b2 + r_theta * w[6], y[3] + hg * b3 + r_theta * w[7])
     k[THETA] = r_theta
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def _theta_response(lu: np.ndarray, local: np.ndarray, hg: float, w: np.ndarray) -> None:
+    """w = (I − hγJ)⁻¹ e_θ: J's θ column is the unbalance's ∂a/∂θ (local[:, 8:10]) and its θ
+    row is zero, so a stage solve is linear in r_θ and needs this one vector per factor."""
+    a0, b0, a1, b1, a2, b2, a3, b3 = _substitute(
+        lu, hg * local[0, 8], hg * local[0, 9], hg * local[1, 8], hg * local[1, 9],
+        hg * local[2, 8], hg * local[2, 9], hg * local[3, 8], hg * local[3, 9])
+    w[8], w[9], w[10], w[11] = a0, a1, a2, a3
+    w[12], w[13], w[14], w[15] = b0, b1, b2, b3
+    w[0], w[1], w[2], w[3] = hg * a0, hg * a1, hg * a2, hg * a3
+    w[4], w[5], w[6], w[7] = hg * b0, hg * b1, hg * b2, hg * b3
+    w[THETA] = 1.0
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
@@ -212,7 +201,7 @@ def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_sa
     f0 = np.empty(n); f1 = np.empty(n); fs = np.empty(n); ft = np.zeros(n)
     u1 = np.empty(n); u2 = np.empty(n); u3 = np.empty(n); u4 = np.empty(n)
     u5 = np.empty(n); u6 = np.empty(n)
-    y1 = np.empty(n); ys = np.empty(n); r = np.empty(n); w = np.empty(n); z = np.empty(8)
+    y1 = np.empty(n); ys = np.empty(n); r = np.empty(n); w = np.empty(n)
     local = np.empty((4, 10)); lu = np.empty((8, 8))
     clearance = p[P_CLEARANCE]
     g = RD_GAMMA
@@ -241,7 +230,7 @@ def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_sa
             hg = h * g
             hh = h * hg
             _factor(local, p, hg, lu)
-            _theta_response(lu, local, hg, w, z)
+            _theta_response(lu, local, hg, w)
             for i in range(n):
                 r[i] = hg * f0[i] + RD_D1 * hh * ft[i]
             _stage_solve(lu, local, p, hg, w, r, u1)

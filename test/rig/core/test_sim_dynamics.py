@@ -176,7 +176,7 @@ def test_the_stiff_stage_solve_inverts_i_minus_h_gamma_j(whirling):
     for h in (1e-6, 1e-4, 1e-3):
         hg = h * RD_GAMMA
         _factor(local, p, hg, lu)
-        _theta_response(lu, local, hg, w, np.empty(8))
+        _theta_response(lu, local, hg, w)
         _stage_solve(lu, local, p, hg, w, r, k)
         dense = np.linalg.solve(np.eye(N_STATE) - hg * jacobian, r)
         assert np.abs(k - dense).max() < 1e-6 * np.abs(dense).max()
