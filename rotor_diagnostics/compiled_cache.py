@@ -34,8 +34,9 @@ def use_keyed_cache() -> None:
     """Point numba's cache at <NUMBA_CACHE_DIR or ~/.cache/rotor_monitoring/numba>/<digest>.
 
     Must run before the packages' compiled modules are imported (their decorators fix the
-    cache location); the two packages' __init__ call it. Where that folder cannot be
-    written, numba's own default stays.
+    cache location): `rotor_diagnostics/__init__` calls it, and `rotor_rig_sim/__init__`
+    imports rotor_diagnostics first. Where that folder cannot be written, numba's own
+    default stays.
     """
     base = os.environ.get("NUMBA_CACHE_DIR") or os.path.join(
         os.path.expanduser("~"), ".cache", "rotor_monitoring", "numba")
