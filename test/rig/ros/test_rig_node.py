@@ -239,8 +239,13 @@ def test_live_parameters_rejections_reset_and_clock(spawn_process, client) -> No
     assert float(later["speed_rpm"]) == pytest.approx(1800.0)
 
     # /clock follows the probes' sim time.
+    # The probe subscription keeps seconds of blocks for a loaded machine (above), /clock's
+    # 50 messages one second: blocks still queued from before the reset of the records can
+    # arrive after newer clock messages, so the comparison waits for the probes to drain.
     client.reset_records()
     client.spin_until(lambda: len(client.clock) >= 5 and client.blocks, 10.0, proc, "/clock")
+    client.spin_until(lambda: abs(client.clock[-1] - client.blocks[-1].time_s[-1]) < 1.0, 10.0, proc,
+                      "the latest probe block within 1 s of /clock")
     assert all(b > a for a, b in zip(client.clock, client.clock[1:]))
     assert abs(client.clock[-1] - client.blocks[-1].time_s[-1]) < 1.0
 
