@@ -17,7 +17,7 @@ from numba import njit
 
 from rotor_rig_sim.core.integrator import (PI_BETA, STAT_STEPS, _error_norm, _hermite_samples, _next_step,
                                            _retry_step, _sample_at_step, _step_stands)
-from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, rhs, speed_at
+from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, THETA, rhs, rhs_near, speed_at
 
 # Bogacki & Shampine (1989): c = (0, 1/2, 3/4, 1); b = (2/9, 1/3, 4/9); the error weights are
 # b − b̂ with b̂ = (7/24, 1/4, 1/3, 1/8), the 4th stage being f at the new point (FSAL).
@@ -46,21 +46,24 @@ def integrate_samples_bs3(state: np.ndarray, t0: float, sample_dt: float, n_samp
         if t >= t_end - 1e-15:
             break
         h = min(h, max_step, t_end - t)
+        theta0 = state[THETA]     # the stages' cos θ, sin θ follow from this one pair (rhs_near)
+        cos0 = math.cos(theta0)
+        sin0 = math.sin(theta0)
         rejected = False
         while True:
             for i in range(n):
                 tmp[i] = state[i] + 0.5 * h * k1[i]
-            rhs(t + 0.5 * h, tmp, p, k2)
+            rhs_near(t + 0.5 * h, tmp, p, theta0, cos0, sin0, k2)
             for i in range(n):
                 tmp[i] = state[i] + 0.75 * h * k2[i]
-            rhs(t + 0.75 * h, tmp, p, k3)
+            rhs_near(t + 0.75 * h, tmp, p, theta0, cos0, sin0, k3)
             finite = True
             for i in range(n):
                 y1[i] = state[i] + h * (BS_B1 * k1[i] + BS_B2 * k2[i] + BS_B3 * k3[i])
                 if not math.isfinite(y1[i]):
                     finite = False
             if finite:
-                rhs(t + h, y1, p, k4)
+                rhs_near(t + h, y1, p, theta0, cos0, sin0, k4)
                 for i in range(n):
                     err[i] = h * (BS_E1 * k1[i] + BS_E2 * k2[i] + BS_E3 * k3[i] + BS_E4 * k4[i])
                 omega, _ = speed_at(t, p)

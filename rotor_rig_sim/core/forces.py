@@ -32,11 +32,17 @@ def short_bearing_force_nd(x: float, y: float, u_x: float, u_y: float) -> tuple[
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
 def _short_bearing_scaled(x: float, y: float, u_x: float, u_y: float, inv_rho: float) -> tuple[float, float]:
-    """`short_bearing_force_nd` given 1/ρ; written for few divisions (one per call here,
-    one square root, one arctangent) since it is most of the right-hand side's cost."""
-    # α = atan2(u_y, u_x) − π, so cos α = −u_x/ρ and sin α = −u_y/ρ: no trigonometry needed.
-    cos_a = -u_x * inv_rho
-    sin_a = -u_y * inv_rho
+    """`short_bearing_force_nd` given 1/ρ."""
+    parts = _short_bearing_parts(x, y, -u_x * inv_rho, -u_y * inv_rho)
+    return parts[0], parts[1]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def _short_bearing_parts(x: float, y: float, cos_a: float, sin_a: float) -> tuple:
+    """(gx, gy) of `short_bearing_force_nd` at α (cos α = −u_x/ρ, sin α = −u_y/ρ: no
+    trigonometry), and the intermediates its derivative needs: 1/sqrt(q), 1/q, s, u,
+    t = u/sqrt(q), a = π/2 + atan t, g, v, s/(1 − s²). Written for few divisions (one, one
+    square root, one arctangent), since it is most of the right-hand side's cost."""
     q = 1.0 - x * x - y * y
     sqrt_q = math.sqrt(q)
     s = x * cos_a + y * sin_a
@@ -45,12 +51,14 @@ def _short_bearing_scaled(x: float, y: float, u_x: float, u_y: float, inv_rho: f
     inv_sqrt_q = inv * (1.0 - s * s)
     inv_q = inv_sqrt_q * inv_sqrt_q
     u = y * cos_a - x * sin_a
-    g = (2.0 * inv_sqrt_q) * (HALF_PI + math.atan(u * inv_sqrt_q))
+    t = u * inv_sqrt_q
+    a = HALF_PI + math.atan(t)
+    g = (2.0 * inv_sqrt_q) * a
     v = (2.0 + u * g) * inv_q
     s_term = s * inv * sqrt_q
     gx = -(3.0 * x * v - sin_a * g - 2.0 * cos_a * s_term) * inv_q
     gy = -(3.0 * y * v + cos_a * g - 2.0 * sin_a * s_term) * inv_q
-    return gx, gy
+    return gx, gy, inv_sqrt_q, inv_q, s, u, t, a, g, v, s_term
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
@@ -142,17 +150,19 @@ def _short_bearing_directional(x: float, y: float, ca: float, sa: float, dx: flo
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def oil_film_jacobian(
+def oil_film_force_jacobian(
     pos_x: float, pos_y: float, vel_x: float, vel_y: float, omega: float,
     film_coefficient: float, clearance: float, contact_ratio: float,
-) -> tuple[bool, float, float, float, float, float, float, float, float]:
-    """Exact derivatives of `oil_film_force` within the film (ε below `contact_ratio`).
+) -> tuple[bool, float, float, float, float, float, float, float, float, float, float]:
+    """`oil_film_force` within the film (ε below `contact_ratio`), the same value to
+    rounding, and its exact derivatives, from one evaluation.
 
-    Returns (ok, ∂Fx/∂X, ∂Fx/∂Y, ∂Fy/∂X, ∂Fy/∂Y, ∂Fx/∂Ẋ, ∂Fx/∂Ẏ, ∂Fy/∂Ẋ, ∂Fy/∂Ẏ) in SI;
-    ok is False (and the rest zero) at journal-to-shell contact or with no film pressure,
-    where a caller differentiates numerically. F = σ·Φ(x, y, w) with the nondimensional
-    position (x, y) = (X, Y)/C and w = (ωx − 2Ẏ/C, ωy + 2Ẋ/C); Φ = ρ·g(x, y, −w/ρ) is
-    differentiated along x, y and w, then chained to (X, Y, Ẋ, Ẏ).
+    Returns (ok, Fx, Fy, ∂Fx/∂X, ∂Fx/∂Y, ∂Fy/∂X, ∂Fy/∂Y, ∂Fx/∂Ẋ, ∂Fx/∂Ẏ, ∂Fy/∂Ẋ, ∂Fy/∂Ẏ)
+    in SI; ok is False (and the rest zero) at journal-to-shell contact or with no film
+    pressure, where a caller uses `oil_film_force` and differentiates numerically.
+    F = σ·Φ(x, y, w) with the nondimensional position (x, y) = (X, Y)/C and
+    w = (ωx − 2Ẏ/C, ωy + 2Ẋ/C); Φ = ρ·g(x, y, −w/ρ) is differentiated along x, y and w,
+    then chained to (X, Y, Ẋ, Ẏ).
     """
     inv_c = 1.0 / clearance
     x = pos_x * inv_c
@@ -161,24 +171,13 @@ def oil_film_jacobian(
     w_y = omega * y + 2.0 * vel_x * inv_c
     rho2 = w_x * w_x + w_y * w_y
     if x * x + y * y > contact_ratio * contact_ratio or rho2 == 0.0:
-        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     inv_rho = 1.0 / math.sqrt(rho2)
     rho = rho2 * inv_rho
     ca = -w_x * inv_rho
     sa = -w_y * inv_rho
-    # _short_bearing_scaled's intermediates
-    q = 1.0 - x * x - y * y
-    inv_q = 1.0 / q
-    inv_sq = math.sqrt(inv_q)
-    s = x * ca + y * sa
-    u = y * ca - x * sa
-    t = u * inv_sq
-    a = HALF_PI + math.atan(t)
-    g = 2.0 * inv_sq * a
-    v = (2.0 + u * g) * inv_q
-    s_term = s / (1.0 - s * s)
-    gx = -(3.0 * x * v - sa * g - 2.0 * ca * s_term) * inv_q
-    gy = -(3.0 * y * v + ca * g - 2.0 * sa * s_term) * inv_q
+    gx, gy, inv_sq, inv_q, s, u, t, a, g, v, s_term = _short_bearing_parts(x, y, ca, sa)
+    scale_f = film_coefficient * rho2 * inv_rho
     gx_x, gy_x = _short_bearing_directional(x, y, ca, sa, 1.0, 0.0, 0.0, 0.0, inv_sq, inv_q, s, u, t, a, g, v, s_term)
     gx_y, gy_y = _short_bearing_directional(x, y, ca, sa, 0.0, 1.0, 0.0, 0.0, inv_sq, inv_q, s, u, t, a, g, v, s_term)
     # d(cos α, sin α)/d w_x and / d w_y, with (cos α, sin α) = −w/ρ
@@ -197,7 +196,7 @@ def oil_film_jacobian(
     fy_x = film_coefficient * rho * gy_x
     fx_y = film_coefficient * rho * gx_y
     fy_y = film_coefficient * rho * gy_y
-    return (True,
+    return (True, scale_f * gx, scale_f * gy,
             (fx_x + omega * fx_wx) * inv_c, (fx_y + omega * fx_wy) * inv_c,
             (fy_x + omega * fy_wx) * inv_c, (fy_y + omega * fy_wy) * inv_c,
             2.0 * fx_wy * inv_c, -2.0 * fx_wx * inv_c,
@@ -226,9 +225,10 @@ def rub_force(
     r = math.sqrt(pos_x * pos_x + pos_y * pos_y)
     if r <= clearance:
         return 0.0, 0.0
+    inv_r = 1.0 / r
+    nx = pos_x * inv_r
+    ny = pos_y * inv_r
     normal = stiffness * (r - clearance)
-    nx = pos_x / r
-    ny = pos_y / r
     # Counter-clockwise tangent t = (−ny, nx).
     slip = omega * disk_radius - vel_x * ny + vel_y * nx
     tangential = friction * normal * math.tanh(slip / SLIP_VELOCITY_M_S)
@@ -236,16 +236,16 @@ def rub_force(
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def rub_jacobian(
+def rub_force_jacobian(
     pos_x: float, pos_y: float, vel_x: float, vel_y: float, omega: float,
     clearance: float, stiffness: float, friction: float, disk_radius: float,
-) -> tuple[float, float, float, float, float, float, float, float]:
-    """Exact derivatives of `rub_force`: (∂Fx/∂X, ∂Fx/∂Y, ∂Fy/∂X, ∂Fy/∂Y, ∂Fx/∂Ẋ, ∂Fx/∂Ẏ,
-    ∂Fy/∂Ẋ, ∂Fy/∂Ẏ); zero inside the clearance (the one-sided kink at r = δ belongs to
-    the clear side)."""
+) -> tuple[float, float, float, float, float, float, float, float, float, float]:
+    """`rub_force` (the same value to rounding) and its exact derivatives: (Fx, Fy,
+    ∂Fx/∂X, ∂Fx/∂Y, ∂Fy/∂X, ∂Fy/∂Y, ∂Fx/∂Ẋ, ∂Fx/∂Ẏ, ∂Fy/∂Ẋ, ∂Fy/∂Ẏ); zero inside the
+    clearance (the one-sided kink at r = δ belongs to the clear side)."""
     r = math.sqrt(pos_x * pos_x + pos_y * pos_y)
     if r <= clearance:
-        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+        return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     inv_r = 1.0 / r
     nx = pos_x * inv_r
     ny = pos_y * inv_r
@@ -266,7 +266,8 @@ def rub_jacobian(
     fy_y = -stiffness * ny * ny - normal * nyy - t_y * nx - tangential * nxy
     t_u = -d_t_slip * ny
     t_v = d_t_slip * nx
-    return fx_x, fx_y, fy_x, fy_y, t_u * ny, t_v * ny, -t_u * nx, -t_v * nx
+    return (-normal * nx + tangential * ny, -normal * ny - tangential * nx,
+            fx_x, fx_y, fy_x, fy_y, t_u * ny, t_v * ny, -t_u * nx, -t_v * nx)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})

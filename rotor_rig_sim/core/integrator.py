@@ -22,7 +22,7 @@ import math
 import numpy as np
 from numba import njit
 
-from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, THETA, rhs, speed_at
+from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, THETA, rhs, rhs_near, speed_at
 
 # Dormand–Prince 5(4) tableau (Dormand & Prince 1980; dense output of Hairer, Nørsett & Wanner).
 A21 = 1.0 / 5.0
@@ -166,31 +166,34 @@ def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples:
         if t >= t_end - 1e-15:
             break
         h = min(h, max_step, t_end - t)
+        theta0 = state[THETA]     # the stages' cos θ, sin θ follow from this one pair (rhs_near)
+        cos0 = math.cos(theta0)
+        sin0 = math.sin(theta0)
         rejected = False
         while True:
             for i in range(n):
                 tmp[i] = state[i] + h * A21 * k1[i]
-            rhs(t + 0.2 * h, tmp, p, k2)
+            rhs_near(t + 0.2 * h, tmp, p, theta0, cos0, sin0, k2)
             for i in range(n):
                 tmp[i] = state[i] + h * (A31 * k1[i] + A32 * k2[i])
-            rhs(t + 0.3 * h, tmp, p, k3)
+            rhs_near(t + 0.3 * h, tmp, p, theta0, cos0, sin0, k3)
             for i in range(n):
                 tmp[i] = state[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i])
-            rhs(t + 0.8 * h, tmp, p, k4)
+            rhs_near(t + 0.8 * h, tmp, p, theta0, cos0, sin0, k4)
             for i in range(n):
                 tmp[i] = state[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i])
-            rhs(t + (8.0 / 9.0) * h, tmp, p, k5)
+            rhs_near(t + (8.0 / 9.0) * h, tmp, p, theta0, cos0, sin0, k5)
             for i in range(n):
                 tmp[i] = state[i] + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i]
                                          + A65 * k5[i])
-            rhs(t + h, tmp, p, k6)
+            rhs_near(t + h, tmp, p, theta0, cos0, sin0, k6)
             finite = True
             for i in range(n):
                 y1[i] = state[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i])
                 if not math.isfinite(y1[i]):
                     finite = False
             if finite:
-                rhs(t + h, y1, p, k7)
+                rhs_near(t + h, y1, p, theta0, cos0, sin0, k7)
                 for i in range(n):
                     err[i] = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i]
                                   + E7 * k7[i])

@@ -16,7 +16,8 @@ import numpy as np
 from numba import njit
 
 from rotor_rig_sim.core.config import RigConfig
-from rotor_rig_sim.core.forces import oil_film_force, oil_film_jacobian, rub_force, rub_jacobian, unbalance_force_cs
+from rotor_rig_sim.core.forces import (oil_film_force, oil_film_force_jacobian, rub_force, rub_force_jacobian,
+                                      unbalance_force_cs)
 
 N_STATE = 17
 THETA = 16
@@ -151,25 +152,66 @@ def rhs(t: float, s: np.ndarray, p: np.ndarray, ds: np.ndarray) -> None:
     rhs_at(s, p, omega, omega_dot, math.cos(s[THETA]), math.sin(s[THETA]), ds)
 
 
+# Taylor coefficients of sin δ / δ and cos δ in δ², to δ¹³ and δ¹⁴: below 1e-16 relative
+# error for |δ| ≤ NEAR_ANGLE_RAD (the next terms are < 2.3e-17 there).
+NEAR_ANGLE_RAD = 0.5
+SIN_TAYLOR = tuple((-1.0) ** k / math.factorial(2 * k + 1) for k in range(7))
+COS_TAYLOR = tuple((-1.0) ** k / math.factorial(2 * k) for k in range(8))
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def rhs_near(t: float, s: np.ndarray, p: np.ndarray, theta0: float, cos0: float, sin0: float,
+             ds: np.ndarray) -> None:
+    """`rhs`, given cos and sin of an angle theta0 near the state's θ (a step's start):
+    cos θ, sin θ by the addition theorem with a short series for the difference, instead
+    of a sine and cosine call per stage (a library call is a quarter of a right-hand side:
+    every live register is saved around it)."""
+    omega, omega_dot = speed_at(t, p)
+    d = s[THETA] - theta0
+    if abs(d) > NEAR_ANGLE_RAD:
+        rhs_at(s, p, omega, omega_dot, math.cos(s[THETA]), math.sin(s[THETA]), ds)
+        return
+    z = d * d
+    sin_d = SIN_TAYLOR[6]
+    cos_d = COS_TAYLOR[7]
+    for k in range(5, -1, -1):
+        sin_d = sin_d * z + SIN_TAYLOR[k]
+    for k in range(6, -1, -1):
+        cos_d = cos_d * z + COS_TAYLOR[k]
+    sin_d *= d
+    rhs_at(s, p, omega, omega_dot, cos0 * cos_d - sin0 * sin_d, sin0 * cos_d + cos0 * sin_d, ds)
+
+
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
 def rhs_at(s: np.ndarray, p: np.ndarray, omega: float, omega_dot: float, cos_t: float,
            sin_t: float, ds: np.ndarray) -> None:
-    """`rhs` given the speed, its rate and cos θ, sin θ of the state's shaft angle (one sine
-    and cosine of θ for both disks: cos(θ + φ), sin(θ + φ) by the addition theorem), so
-    a caller that knows them (RK4's middle stages share θ at constant speed) skips them.
+    """`rhs` given the speed, its rate and cos θ, sin θ of the state's shaft angle, so a
+    caller that knows them (RK4's middle stages share θ at constant speed; `rhs_near`)
+    skips the sine and cosine. The four stations' forces are independent, so they overlap.
+    """
+    fx0, fy0 = station_force(0, s[0], s[4], s[8], s[12], omega, p)
+    fx1, fy1 = station_force(1, s[1], s[5], s[9], s[13], omega, p)
+    fx2, fy2 = station_force(2, s[2], s[6], s[10], s[14], omega, p)
+    fx3, fy3 = station_force(3, s[3], s[7], s[11], s[15], omega, p)
+    _newton(s, p, omega, omega_dot, cos_t, sin_t, fx0, fy0, fx1, fy1, fx2, fy2, fx3, fy3, ds)
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def _newton(s: np.ndarray, p: np.ndarray, omega: float, omega_dot: float, cos_t: float, sin_t: float,
+            fx0: float, fy0: float, fx1: float, fy1: float, fx2: float, fy2: float, fx3: float,
+            fy3: float, ds: np.ndarray) -> None:
+    """ds from the stations' state-dependent forces: plus the disks' unbalance at θ + φ
+    (one sine and cosine of θ for both disks, by the addition theorem), the shaft, the
+    station dampers, gravity and the constant external loads.
 
     Written straight-line: every input is read into locals before `ds` is written (the
     compiler cannot know that ds and s are different arrays, and would reload s after
-    each store), and the four stations' forces are independent, so they overlap.
+    each store).
     """
     x0, x1, x2, x3 = s[0], s[1], s[2], s[3]
     y0, y1, y2, y3 = s[4], s[5], s[6], s[7]
     u0, u1, u2, u3 = s[8], s[9], s[10], s[11]
     v0, v1, v2, v3 = s[12], s[13], s[14], s[15]
-    fx0, fy0 = station_force(0, x0, y0, u0, v0, omega, p)
-    fx1, fy1 = station_force(1, x1, y1, u1, v1, omega, p)
-    fx2, fy2 = station_force(2, x2, y2, u2, v2, omega, p)
-    fx3, fy3 = station_force(3, x3, y3, u3, v3, omega, p)
     mb = p[P_MB_B]
     if mb != 0.0:   # disks: unbalance (unbalance_force at θ + φ)
         cp = p[P_PHASE_CS]
@@ -213,59 +255,70 @@ def rhs_at(s: np.ndarray, p: np.ndarray, omega: float, omega_dot: float, cos_t: 
     ds[THETA] = omega
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
-def station_jacobians(t: float, s: np.ndarray, p: np.ndarray, local: np.ndarray) -> None:
-    """The state-dependent part of ∂(accelerations)/∂(state), per station i (4×10):
-    local[i, 0:4] = ∂(F_i/m_i)/∂(x_i, y_i) as (xx, xy, yx, yy), local[i, 4:8] the same for
-    (ẋ_i, ẏ_i), local[i, 8:10] = ∂(F_i/m_i)/∂θ (x, y) of a disk's unbalance.
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+def _station_force_jacobian(i: int, x: float, y: float, vx: float, vy: float, omega: float,
+                            p: np.ndarray, local: np.ndarray) -> tuple[float, float]:
+    """`station_force` of station i, and its derivatives divided by the station's mass
+    into local[i, 0:8] (as `rhs_jacobian` lays them out)."""
+    inv_m = p[P_INV_MASS + i]
+    if i == 1 or i == 2:
+        d = rub_force_jacobian(x, y, vx, vy, omega, p[P_RUB_DELTA_B + i - 1], p[P_RUB_K], p[P_RUB_F],
+                               p[P_DISK_RADIUS])
+        local[i, 0], local[i, 1], local[i, 2], local[i, 3] = d[2] * inv_m, d[3] * inv_m, d[4] * inv_m, d[5] * inv_m
+        local[i, 4], local[i, 5], local[i, 6], local[i, 7] = d[6] * inv_m, d[7] * inv_m, d[8] * inv_m, d[9] * inv_m
+        return d[0], d[1]
+    if p[P_ROLLING + i // 3] < 0.5:
+        d = oil_film_force_jacobian(x, y, vx, vy, omega, p[P_FILM], p[P_CLEARANCE], p[P_CONTACT_RATIO])
+        if d[0]:
+            local[i, 0], local[i, 1], local[i, 2], local[i, 3] = d[3] * inv_m, d[4] * inv_m, d[5] * inv_m, d[6] * inv_m
+            local[i, 4], local[i, 5], local[i, 6], local[i, 7] = d[7] * inv_m, d[8] * inv_m, d[9] * inv_m, d[10] * inv_m
+            return d[1], d[2]
+    # A rolling support, or the film at journal-to-shell contact: forward differences
+    # (5 evaluations, not 8; ~1e-7 relative error).
+    fx0, fy0 = station_force(i, x, y, vx, vy, omega, p)
+    clearance = p[P_CLEARANCE]
+    for k in range(4):
+        step = 1e-7 * clearance * (1.0 if k < 2 else max(omega, 50.0))
+        fxp, fyp = station_force(i, x + (step if k == 0 else 0.0), y + (step if k == 1 else 0.0),
+                                 vx + (step if k == 2 else 0.0), vy + (step if k == 3 else 0.0),
+                                 omega, p)
+        column = 4 * (k // 2) + k % 2      # (xx, xy, yx, yy) within positions, velocities
+        local[i, column] = (fxp - fx0) / step * inv_m
+        local[i, column + 2] = (fyp - fy0) / step * inv_m
+    return fx0, fy0
 
-    Each station's force depends only on its own position and velocity (and a disk's
-    unbalance on θ), so with the constant shaft (−K/m) and dampers (−c/m), read from p
-    where needed, this is the whole Jacobian. The oil film and the stator are
-    differentiated exactly (`oil_film_jacobian`, `rub_jacobian`), a rolling support and the
-    film at journal-to-shell contact by forward differences (5 evaluations, not 8; ~1e-7
-    relative error), the unbalance exactly too: its θ-derivative is the force a quarter
-    turn ahead.
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"})
+def rhs_jacobian(t: float, s: np.ndarray, p: np.ndarray, ds: np.ndarray, local: np.ndarray) -> tuple[float, float]:
+    """`rhs` (the same value to rounding) and the state-dependent part of its Jacobian, from
+    one evaluation of each force; returns (cos θ, sin θ) of the state's shaft angle.
+
+    The Jacobian is ∂(accelerations)/∂(state) per station i (local, 4×10):
+    local[i, 0:4] = ∂(F_i/m_i)/∂(x_i, y_i) as (xx, xy, yx, yy), local[i, 4:8] the same for
+    (ẋ_i, ẏ_i), local[i, 8:10] = ∂(F_i/m_i)/∂θ (x, y) of a disk's unbalance. Each station's
+    force depends only on its own position and velocity (and a disk's unbalance on θ), so
+    with the constant shaft (−K/m) and dampers (−c/m), read from p where needed, this is the
+    whole Jacobian. The oil film and the stator are differentiated exactly
+    (`oil_film_force_jacobian`, `rub_force_jacobian`), the unbalance too: its θ-derivative
+    is the force a quarter turn ahead.
     """
     omega, omega_dot = speed_at(t, p)
-    clearance = p[P_CLEARANCE]
-    dx = 1e-7 * clearance
-    dv = 1e-7 * clearance * max(omega, 50.0)
     cos_t = math.cos(s[THETA])
     sin_t = math.sin(s[THETA])
-    for i in range(4):
-        inv_m = p[P_INV_MASS + i]
+    fx0, fy0 = _station_force_jacobian(0, s[0], s[4], s[8], s[12], omega, p, local)
+    fx1, fy1 = _station_force_jacobian(1, s[1], s[5], s[9], s[13], omega, p, local)
+    fx2, fy2 = _station_force_jacobian(2, s[2], s[6], s[10], s[14], omega, p, local)
+    fx3, fy3 = _station_force_jacobian(3, s[3], s[7], s[11], s[15], omega, p, local)
+    for i in (0, 3):
         local[i, 8] = 0.0
         local[i, 9] = 0.0
-        if i == 1 or i == 2:
-            mb = p[P_MB_B + i - 1]
-            cp = p[P_PHASE_CS + 2 * (i - 1)]
-            sp = p[P_PHASE_CS + 2 * (i - 1) + 1]
-            c = cos_t * cp - sin_t * sp
-            sn = sin_t * cp + cos_t * sp
-            ux, uy = unbalance_force_cs(mb, -sn, c, omega, omega_dot)
-            local[i, 8] = ux * inv_m
-            local[i, 9] = uy * inv_m
-        x, y, vx, vy = s[i], s[4 + i], s[8 + i], s[12 + i]
-        if i == 1 or i == 2:
-            derivatives = rub_jacobian(x, y, vx, vy, omega, p[P_RUB_DELTA_B + i - 1], p[P_RUB_K],
-                                       p[P_RUB_F], p[P_DISK_RADIUS])
-            for column in range(8):
-                local[i, column] = derivatives[column] * inv_m
-            continue
-        if p[P_ROLLING + i // 3] < 0.5:
-            ok, fxx, fxy, fyx, fyy, fxu, fxv, fyu, fyv = oil_film_jacobian(
-                x, y, vx, vy, omega, p[P_FILM], clearance, p[P_CONTACT_RATIO])
-            if ok:
-                local[i, 0], local[i, 1], local[i, 2], local[i, 3] = fxx * inv_m, fxy * inv_m, fyx * inv_m, fyy * inv_m
-                local[i, 4], local[i, 5], local[i, 6], local[i, 7] = fxu * inv_m, fxv * inv_m, fyu * inv_m, fyv * inv_m
-                continue
-        fx0, fy0 = station_force(i, x, y, vx, vy, omega, p)
-        for k in range(4):
-            step = dx if k < 2 else dv
-            fxp, fyp = station_force(i, x + (step if k == 0 else 0.0), y + (step if k == 1 else 0.0),
-                                     vx + (step if k == 2 else 0.0), vy + (step if k == 3 else 0.0),
-                                     omega, p)
-            column = 4 * (k // 2) + k % 2      # (xx, xy, yx, yy) within positions, velocities
-            local[i, column] = (fxp - fx0) / step * inv_m
-            local[i, column + 2] = (fyp - fy0) / step * inv_m
+    for i in (1, 2):
+        cp = p[P_PHASE_CS + 2 * (i - 1)]
+        sp = p[P_PHASE_CS + 2 * (i - 1) + 1]
+        c = cos_t * cp - sin_t * sp
+        sn = sin_t * cp + cos_t * sp
+        ux, uy = unbalance_force_cs(p[P_MB_B + i - 1], -sn, c, omega, omega_dot)
+        local[i, 8] = ux * p[P_INV_MASS + i]
+        local[i, 9] = uy * p[P_INV_MASS + i]
+    _newton(s, p, omega, omega_dot, cos_t, sin_t, fx0, fy0, fx1, fy1, fx2, fy2, fx3, fy3, ds)
+    return cos_t, sin_t

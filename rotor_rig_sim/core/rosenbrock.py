@@ -18,15 +18,15 @@ from numba import njit
 from rotor_rig_sim.core.integrator import (PI_BETA, STAT_STEPS, VELOCITY_SCALE_MIN_RAD_S, _error_norm,
                                            _hermite_samples, _next_step, _retry_step, _sample_at_step,
                                            _step_stands)
-from rotor_rig_sim.core.model import (N_STATE, P_CLEARANCE, P_DAMP, P_INV_MASS, P_K, THETA, rhs, speed_at,
-                                      station_jacobians)
+from rotor_rig_sim.core.model import (N_STATE, P_CLEARANCE, P_DAMP, P_INV_MASS, P_K, THETA, rhs, rhs_jacobian,
+                                      rhs_near, speed_at)
 
 # RODAS4 (Hairer & Wanner, Solving ODEs II, §IV.7; the coefficients of their code RODAS):
 # 6 stages, order 4 with an embedded order-3 solution, L-stable and stiffly accurate, in
 # the transformed variables u_i of their eq. 7.25:
 #   (I − hγJ) u_i = hγ [f(t + c_i h, y + Σ_j a_ij u_j) + d_i h ∂f/∂t] + γ Σ_j c_ij u_j,
 # y_new = y + Σ_j a_6j u_j + u_6 and the local error estimate is u_6. A Rosenbrock method
-# (not a W-method) needs the true Jacobian J for its order: `station_jacobians`.
+# (not a W-method) needs the true Jacobian J for its order: `rhs_jacobian`.
 RD_GAMMA = 0.25
 RD_ALPHA = 0.25 - 0.75 * PI_BETA     # PI control for the embedded local error of order 4
 RD_A21 = 1.544
@@ -48,7 +48,7 @@ def _factor(local: np.ndarray, p: np.ndarray, hg: float, lu: np.ndarray) -> None
     """Block LU of the velocity Schur complement S = I − hγ·Dv − (hγ)²·Dp, in place in lu.
 
     Dp, Dv are ∂(accelerations)/∂(positions, velocities): the shaft's −K/m and the dampers'
-    −c/m plus each station's own 2×2 force derivatives (`station_jacobians`). Ordered by
+    −c/m plus each station's own 2×2 force derivatives (`rhs_jacobian`). Ordered by
     station, S is a 4×4 array of 2×2 blocks (lu[2i + a, 2j + b]); off the diagonal only the
     shaft couples stations. Eliminated without pivoting: S is the identity plus the step's
     small part, block-diagonally dominant (K is a chain of springs, the film and the stator
@@ -210,13 +210,13 @@ def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_sa
     next_sample = 0
     taken = 0
     error_old = 1e-4
-    rhs(t, state, p, f0)
+    cos0, sin0 = rhs_jacobian(t, state, p, f0, local)
     while True:
         next_sample = _sample_at_step(out, state, t0, sample_dt, n_samples, next_sample, t)
         if t >= t_end - 1e-15:
             break
         h = min(h, max_step, t_end - t)
-        station_jacobians(t, state, p, local)
+        theta0 = state[THETA]
         omega, omega_dot = speed_at(t, p)
         if omega_dot != 0.0:   # during a speed ramp f depends on t: ∂f/∂t by a forward difference
             dt = 1e-7 * max(omega, VELOCITY_SCALE_MIN_RAD_S) / abs(omega_dot)
@@ -236,32 +236,32 @@ def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_sa
             _stage_solve(lu, local, p, hg, w, r, u1)
             for i in range(n):
                 ys[i] = state[i] + RD_A21 * u1[i]
-            rhs(t + RD_T2 * h, ys, p, fs)
+            rhs_near(t + RD_T2 * h, ys, p, theta0, cos0, sin0, fs)
             for i in range(n):
                 r[i] = hg * fs[i] + RD_D2 * hh * ft[i] + g * (RD_C21 * u1[i])
             _stage_solve(lu, local, p, hg, w, r, u2)
             for i in range(n):
                 ys[i] = state[i] + RD_A31 * u1[i] + RD_A32 * u2[i]
-            rhs(t + RD_T3 * h, ys, p, fs)
+            rhs_near(t + RD_T3 * h, ys, p, theta0, cos0, sin0, fs)
             for i in range(n):
                 r[i] = hg * fs[i] + RD_D3 * hh * ft[i] + g * (RD_C31 * u1[i] + RD_C32 * u2[i])
             _stage_solve(lu, local, p, hg, w, r, u3)
             for i in range(n):
                 ys[i] = state[i] + RD_A41 * u1[i] + RD_A42 * u2[i] + RD_A43 * u3[i]
-            rhs(t + RD_T4 * h, ys, p, fs)
+            rhs_near(t + RD_T4 * h, ys, p, theta0, cos0, sin0, fs)
             for i in range(n):
                 r[i] = (hg * fs[i] + RD_D4 * hh * ft[i]
                         + g * (RD_C41 * u1[i] + RD_C42 * u2[i] + RD_C43 * u3[i]))
             _stage_solve(lu, local, p, hg, w, r, u4)
             for i in range(n):
                 ys[i] = state[i] + RD_A51 * u1[i] + RD_A52 * u2[i] + RD_A53 * u3[i] + RD_A54 * u4[i]
-            rhs(t + h, ys, p, fs)
+            rhs_near(t + h, ys, p, theta0, cos0, sin0, fs)
             for i in range(n):
                 r[i] = hg * fs[i] + g * (RD_C51 * u1[i] + RD_C52 * u2[i] + RD_C53 * u3[i] + RD_C54 * u4[i])
             _stage_solve(lu, local, p, hg, w, r, u5)
             for i in range(n):
                 ys[i] += u5[i]
-            rhs(t + h, ys, p, fs)
+            rhs_near(t + h, ys, p, theta0, cos0, sin0, fs)
             for i in range(n):
                 r[i] = hg * fs[i] + g * (RD_C61 * u1[i] + RD_C62 * u2[i] + RD_C63 * u3[i]
                                          + RD_C64 * u4[i] + RD_C65 * u5[i])
@@ -277,7 +277,8 @@ def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_sa
             rejected = True
             h = _retry_step(h, error, finite, RD_ALPHA)
         t_new = t + h
-        rhs(t_new, y1, p, f1)
+        # The next step's f0 and Jacobian, and cos θ, sin θ for its stages, in one pass.
+        cos0, sin0 = rhs_jacobian(t_new, y1, p, f1, local)
         next_sample = _hermite_samples(out, state, y1, f0, f1, t, h, t0, sample_dt, n_samples,
                                        next_sample)
         t = t_new

@@ -12,7 +12,7 @@ from rotor_rig_sim.core.config import load_config
 from rotor_rig_sim.core.forces import oil_film_force
 from rotor_rig_sim.core.integrator import integrate_samples
 from rotor_rig_sim.core.rosenbrock import RD_GAMMA, _factor, _stage_solve, _theta_response, integrate_samples_stiff
-from rotor_rig_sim.core.model import N_STATE, THETA, build_parameters, rhs, station_jacobians
+from rotor_rig_sim.core.model import NEAR_ANGLE_RAD, N_STATE, THETA, build_parameters, rhs, rhs_jacobian, rhs_near
 from rotor_rig_sim.core.simulator import DEFAULT_TOLERANCE, LiveParameters, RigSimulator
 from rotor_rig_sim.analysis.sweep import point_parameters, run_sweep
 
@@ -156,7 +156,7 @@ def integrate_from(sim, integrate, tolerance, n):
 
 def test_the_stiff_stage_solve_inverts_i_minus_h_gamma_j(whirling):
     """RODAS4 needs the true Jacobian: its block solve of (I − hγJ) k = r, with J from
-    station_jacobians (film exact, stator by differences, unbalance's θ column), against a
+    rhs_jacobian (film and stator exact, unbalance's θ column; its right-hand side is rhs to rounding), against a
     dense solve with J by central differences of the whole right-hand side, in oil whirl."""
     state, p = whirling.state, whirling._p
     f_plus, f_minus = np.empty(N_STATE), np.empty(N_STATE)
@@ -171,7 +171,10 @@ def test_the_stiff_stage_solve_inverts_i_minus_h_gamma_j(whirling):
         jacobian[:, j] = (f_plus - f_minus) / (2 * step)
     assert np.abs(jacobian[8:16, THETA]).max() > 0.0          # the unbalance's θ column
     local, lu, w, k = np.empty((4, 10)), np.empty((8, 8)), np.empty(N_STATE), np.empty(N_STATE)
-    station_jacobians(whirling.time_s, state, p, local)
+    f, f_fused = np.empty(N_STATE), np.empty(N_STATE)
+    rhs(whirling.time_s, state, p, f)
+    assert rhs_jacobian(whirling.time_s, state, p, f_fused, local) == (math.cos(state[THETA]), math.sin(state[THETA]))
+    assert np.allclose(f_fused, f, rtol=1e-13, atol=1e-13 * np.abs(f).max())   # the same right-hand side
     r = np.random.default_rng(0).normal(size=N_STATE)
     for h in (1e-6, 1e-4, 1e-3):
         hg = h * RD_GAMMA
@@ -180,6 +183,20 @@ def test_the_stiff_stage_solve_inverts_i_minus_h_gamma_j(whirling):
         _stage_solve(lu, local, p, hg, w, r, k)
         dense = np.linalg.solve(np.eye(N_STATE) - hg * jacobian, r)
         assert np.abs(k - dense).max() < 1e-6 * np.abs(dense).max()
+
+
+def test_rhs_from_a_nearby_angle_is_rhs(whirling):
+    """The steppers' stages take cos θ, sin θ from the step's start angle (`rhs_near`): the
+    same right-hand side to rounding, for every angle difference up to the series' limit
+    and beyond it (where the library sine and cosine take over)."""
+    state, p = whirling.state, whirling._p
+    exact, near = np.empty(N_STATE), np.empty(N_STATE)
+    rhs(whirling.time_s, state, p, exact)
+    scale = np.abs(exact).max()
+    for d in np.linspace(-2.0 * NEAR_ANGLE_RAD, 2.0 * NEAR_ANGLE_RAD, 41):
+        theta0 = state[THETA] - d
+        rhs_near(whirling.time_s, state, p, theta0, math.cos(theta0), math.sin(theta0), near)
+        assert np.abs(near - exact).max() < 1e-14 * scale, d
 
 
 def test_halving_the_stiff_step_changes_a_one_second_whirl_by_less_than_a_thousandth_of_c(test_rig):

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from rotor_rig_sim.core.forces import (oil_film_force, oil_film_jacobian, rub_force, rub_jacobian,
+from rotor_rig_sim.core.forces import (oil_film_force, oil_film_force_jacobian, rub_force, rub_force_jacobian,
                                       short_bearing_force_nd_full,
                                       unbalance_force)
 
@@ -125,7 +125,7 @@ def test_unbalance_at_constant_speed_and_during_a_ramp():
 
 
 def test_the_film_jacobian_is_the_derivative_of_the_film_force():
-    """Against central differences of oil_film_force (error ~1e-10 relative at these steps),
+    """With the force itself, to rounding; against central differences of oil_film_force (error ~1e-10 relative at these steps),
     over eccentricities up to the contact ratio, standstill to 1400 rad/s, and velocities
     up to the journal's whirl speed; at contact the exact form declines (ok False)."""
     rng = np.random.default_rng(2)
@@ -136,8 +136,10 @@ def test_the_film_jacobian_is_the_derivative_of_the_film_force():
         x, y = ecc * clearance * math.cos(angle), ecc * clearance * math.sin(angle)
         omega = float(rng.choice([0.0, 50.0, 300.0, 1400.0]))
         vx, vy = rng.normal(scale=0.5 * clearance * max(omega, 50.0), size=2)
-        ok, *exact = oil_film_jacobian(x, y, vx, vy, omega, coefficient, clearance, ratio)
+        ok, fx, fy, *exact = oil_film_force_jacobian(x, y, vx, vy, omega, coefficient, clearance, ratio)
         assert ok
+        force = oil_film_force(x, y, vx, vy, omega, coefficient, clearance, ratio, 5e8)[:2]
+        assert np.abs(np.subtract((fx, fy), force)).max() <= 1e-13 * math.hypot(*force)
         steps = (1e-6 * clearance,) * 2 + (1e-6 * clearance * max(omega, 50.0),) * 2
         columns = []
         for k, h in enumerate(steps):
@@ -152,11 +154,11 @@ def test_the_film_jacobian_is_the_derivative_of_the_film_force():
             assert np.abs(np.array(exact[block]) - numeric[block]).max() < 1e-6 * scale
         checked += 1
     assert checked == 500
-    assert not oil_film_jacobian(0.96 * clearance, 0.0, 0.0, 0.0, 300.0, coefficient, clearance, ratio)[0]
+    assert not oil_film_force_jacobian(0.96 * clearance, 0.0, 0.0, 0.0, 300.0, coefficient, clearance, ratio)[0]
 
 
 def test_the_rub_jacobian_is_the_derivative_of_the_rub_force():
-    """Against central differences of rub_force, sliding and near rolling without slip
+    """With the force itself, to rounding; against central differences of rub_force, sliding and near rolling without slip
     (where the friction's tanh is steep); zero inside the clearance."""
     rng = np.random.default_rng(3)
     delta, kc, friction, radius = 0.3e-3, 7e6, 0.29, 0.15
@@ -166,7 +168,10 @@ def test_the_rub_jacobian_is_the_derivative_of_the_rub_force():
         rolling = rng.uniform() < 0.3
         omega = 0.0 if rolling else float(rng.choice([100.0, 1400.0]))
         vx, vy = rng.normal(scale=0.005 if rolling else 0.5, size=2)
-        exact = np.array(rub_jacobian(x, y, vx, vy, omega, delta, kc, friction, radius))
+        fx, fy, *derivatives = rub_force_jacobian(x, y, vx, vy, omega, delta, kc, friction, radius)
+        force = rub_force(x, y, vx, vy, omega, delta, kc, friction, radius)
+        assert np.abs(np.subtract((fx, fy), force)).max() <= 1e-13 * math.hypot(*force)
+        exact = np.array(derivatives)
         columns = []
         for k, h in enumerate((1e-7 * delta, 1e-7 * delta, 1e-6, 1e-6)):
             e = np.eye(4)[k] * h
@@ -177,4 +182,4 @@ def test_the_rub_jacobian_is_the_derivative_of_the_rub_force():
                             columns[2][0], columns[3][0], columns[2][1], columns[3][1]])
         for block in (slice(0, 4), slice(4, 8)):
             assert np.abs(exact[block] - numeric[block]).max() < 1e-5 * max(np.abs(numeric[block]).max(), 1.0)
-    assert rub_jacobian(0.99 * delta, 0.0, 0.1, 0.2, 300.0, delta, kc, friction, radius) == (0.0,) * 8
+    assert rub_force_jacobian(0.99 * delta, 0.0, 0.1, 0.2, 300.0, delta, kc, friction, radius) == (0.0,) * 10
