@@ -26,14 +26,13 @@ BS_E1, BS_E2, BS_E3, BS_E4 = -5.0 / 72.0, 1.0 / 12.0, 1.0 / 9.0, -1.0 / 8.0
 BS_ALPHA = 1.0 / 3.0 - 0.75 * PI_BETA   # PI control for a local error of order 3
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def integrate_samples_bs3(state: np.ndarray, t0: float, sample_dt: float, n_samples: int,
                           p: np.ndarray, h: float, tolerance: float, max_step: float,
-                          out: np.ndarray, stats: np.ndarray, max_steps: int = -1) -> float:
+                          out: np.ndarray, stats: np.ndarray, work: np.ndarray, max_steps: int = -1) -> float:
     """As `integrate_samples`, with the Bogacki–Shampine 3(2) pair (see the module docstring)."""
     n = N_STATE
-    k1 = np.empty(n); k2 = np.empty(n); k3 = np.empty(n); k4 = np.empty(n)
-    y1 = np.empty(n); tmp = np.empty(n); err = np.empty(n)
+    k1, k2, k3, k4, y1, tmp, err = work[0], work[1], work[2], work[3], work[4], work[5], work[6]
     clearance = p[P_CLEARANCE]
     t = t0
     t_end = t0 + n_samples * sample_dt

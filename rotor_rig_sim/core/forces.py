@@ -14,7 +14,7 @@ from numba import njit
 HALF_PI = 0.5 * math.pi
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def short_bearing_force_nd(x: float, y: float, u_x: float, u_y: float) -> tuple[float, float]:
     """Nondimensional short-bearing (Capone) oil-film force on the journal, without ρ.
 
@@ -30,14 +30,14 @@ def short_bearing_force_nd(x: float, y: float, u_x: float, u_y: float) -> tuple[
     return _short_bearing_scaled(x, y, u_x, u_y, 1.0 / math.sqrt(u_x * u_x + u_y * u_y))
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def _short_bearing_scaled(x: float, y: float, u_x: float, u_y: float, inv_rho: float) -> tuple[float, float]:
     """`short_bearing_force_nd` given 1/ρ."""
     parts = _short_bearing_parts(x, y, -u_x * inv_rho, -u_y * inv_rho)
     return parts[0], parts[1]
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def _short_bearing_parts(x: float, y: float, cos_a: float, sin_a: float) -> tuple:
     """(gx, gy) of `short_bearing_force_nd` at α (cos α = −u_x/ρ, sin α = −u_y/ρ: no
     trigonometry), and the intermediates its derivative needs: 1/sqrt(q), 1/q, s, u,
@@ -61,7 +61,7 @@ def _short_bearing_parts(x: float, y: float, cos_a: float, sin_a: float) -> tupl
     return gx, gy, inv_sqrt_q, inv_q, s, u, t, a, g, v, s_term
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def short_bearing_force_nd_full(x: float, y: float, xp: float, yp: float) -> tuple[float, float]:
     """Nondimensional oil-film force (fx, fy) of model.md, with x' = dx/dτ, τ = ωt."""
     u_x = x - 2.0 * yp
@@ -73,7 +73,7 @@ def short_bearing_force_nd_full(x: float, y: float, xp: float, yp: float) -> tup
     return rho * gx, rho * gy
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def oil_film_force(
     pos_x: float, pos_y: float, vel_x: float, vel_y: float, omega: float,
     film_coefficient: float, clearance: float,
@@ -124,7 +124,7 @@ def oil_film_force(
     return scale_f * gx + extra_x, scale_f * gy + extra_y, math.sqrt(ecc2)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def _short_bearing_directional(x: float, y: float, ca: float, sa: float, dx: float, dy: float,
                                dc: float, ds: float, inv_sq: float, inv_q: float, s: float,
                                u: float, t: float, a: float, g: float, v: float,
@@ -149,7 +149,7 @@ def _short_bearing_directional(x: float, y: float, ca: float, sa: float, dx: flo
     return -(d_px * inv_q + px * d_inv_q), -(d_py * inv_q + py * d_inv_q)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def oil_film_force_jacobian(
     pos_x: float, pos_y: float, vel_x: float, vel_y: float, omega: float,
     film_coefficient: float, clearance: float, contact_ratio: float,
@@ -206,7 +206,7 @@ def oil_film_force_jacobian(
 SLIP_VELOCITY_M_S = 0.01
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def rub_force(
     pos_x: float, pos_y: float, vel_x: float, vel_y: float, omega: float,
     clearance: float, stiffness: float, friction: float, disk_radius: float,
@@ -235,7 +235,7 @@ def rub_force(
     return -normal * nx + tangential * ny, -normal * ny - tangential * nx
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def rub_force_jacobian(
     pos_x: float, pos_y: float, vel_x: float, vel_y: float, omega: float,
     clearance: float, stiffness: float, friction: float, disk_radius: float,
@@ -270,7 +270,7 @@ def rub_force_jacobian(
             fx_x, fx_y, fy_x, fy_y, t_u * ny, t_v * ny, -t_u * nx, -t_v * nx)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def unbalance_force(
     mass_eccentricity: float, theta: float, omega: float, omega_dot: float,
 ) -> tuple[float, float]:
@@ -278,7 +278,7 @@ def unbalance_force(
     return unbalance_force_cs(mass_eccentricity, math.cos(theta), math.sin(theta), omega, omega_dot)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def unbalance_force_cs(mass_eccentricity: float, c: float, s: float, omega: float,
                        omega_dot: float) -> tuple[float, float]:
     """`unbalance_force` given c = cos(θ + φ), s = sin(θ + φ)."""

@@ -37,6 +37,17 @@ D1, D3, D4, D5, D6, D7 = (-12715105075.0 / 11282082432.0, 87487479700.0 / 327004
                           -10690763975.0 / 1880347072.0, 701980252875.0 / 199316789632.0,
                           -1453857185.0 / 822651844.0, 69997945.0 / 29380423.0)
 
+# Reference counting: the steppers and everything they call are compiled without numba's
+# runtime (`_nrt=False`), so they cannot allocate: the caller passes their scratch space
+# (`work`, WORK_ROWS state vectors; the simulator keeps one). With the runtime, a fifth of
+# their time went to atomic increments and decrements of array reference counts that
+# numba's pruning pass leaves in where they span basic blocks (numba issues #2350, #9393).
+# The flag is set on every function, not inherited from a caller, because numba's cache
+# keys a compiled function by its signature only: one compiled under a caller's flags and
+# one compiled under its own would share a cache entry, and a run from the cache would
+# differ at rounding level from the run that filled it.
+WORK_ROWS = 26
+
 MIN_STEP_S = 1e-10
 # DP5 PI step control: err^(−α) · err_old^β. At paper_rig_handtuned's stability-bound whip (1400 rad/s)
 # β = 0.06 takes 5.8 % fewer steps than 0.08 with no rejections; 0.04 (Hairer's) 7.7 %,
@@ -50,7 +61,7 @@ STAT_REJECTED = 1
 STAT_FORCED = 2  # steps accepted at the minimum step size without meeting the tolerance
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def _error_norm(y0: np.ndarray, y1: np.ndarray, err: np.ndarray, clearance: float, omega: float,
                 tolerance: float) -> float:
     """RMS of the local error scaled by tolerance·(C + |x|) for positions, ·C·ω for velocities."""
@@ -64,17 +75,18 @@ def _error_norm(y0: np.ndarray, y1: np.ndarray, err: np.ndarray, clearance: floa
     return math.sqrt(total / 17.0)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def _sample_at_step(out: np.ndarray, state: np.ndarray, t0: float, sample_dt: float,
                     n_samples: int, next_sample: int, t: float) -> int:
     """Write `state` into every sample slot that falls exactly at time t; the next slot."""
     while next_sample < n_samples and t0 + next_sample * sample_dt <= t + 1e-15:
-        out[next_sample, :] = state
+        for i in range(state.shape[0]):
+            out[next_sample, i] = state[i]
         next_sample += 1
     return next_sample
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def _hermite_samples(out: np.ndarray, state: np.ndarray, y1: np.ndarray, f0: np.ndarray,
                      f1: np.ndarray, t: float, h: float, t0: float, sample_dt: float,
                      n_samples: int, next_sample: int) -> int:
@@ -95,7 +107,7 @@ def _hermite_samples(out: np.ndarray, state: np.ndarray, y1: np.ndarray, f0: np.
     return next_sample
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def _retry_step(h: float, error: float, finite: bool, alpha: float) -> float:
     """The step to try again after a rejected one (error norm `error` > 1, or a non-finite
     state), for a pair whose controller exponent is `alpha`."""
@@ -106,7 +118,7 @@ def _retry_step(h: float, error: float, finite: bool, alpha: float) -> float:
     return max(MIN_STEP_S, 0.1 * h)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def _pi_factor(error: float, error_old: float, rejected: bool, alpha: float) -> float:
     """Growth of the next step after an accepted one (PI control: err^(−α) · err_old^β).
 
@@ -118,7 +130,7 @@ def _pi_factor(error: float, error_old: float, rejected: bool, alpha: float) -> 
     return min(factor, 1.0) if rejected else factor
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def _step_stands(error: float, h: float, finite: bool, stats: np.ndarray) -> bool:
     """Whether a tried step is accepted: error norm ≤ 1, or finite at the minimum step size
     (counted as forced); a rejection is counted."""
@@ -130,7 +142,7 @@ def _step_stands(error: float, h: float, finite: bool, stats: np.ndarray) -> boo
     return False
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def _next_step(h: float, error: float, error_old: float, rejected: bool,
                alpha: float) -> tuple[float, float]:
     """After an accepted step: the next step size (PI control) and the error to remember."""
@@ -138,21 +150,21 @@ def _next_step(h: float, error: float, error_old: float, rejected: bool,
     return h * _pi_factor(error, error_old, rejected, alpha), error
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples: int,
                       p: np.ndarray, h: float, tolerance: float, max_step: float,
-                      out: np.ndarray, stats: np.ndarray, max_steps: int = -1) -> float:
+                      out: np.ndarray, stats: np.ndarray, work: np.ndarray, max_steps: int = -1) -> float:
     """Integrate from t0, writing the state at t0 + k·sample_dt, k = 0 … n_samples−1, into out.
 
     On return `state` holds the state at t0 + n_samples·sample_dt (the first sample of the
     next block). The step size h carries over between calls; the next one is returned.
-    `stats` accumulates step counts (STAT_* slots). With max_steps ≥ 0 the call gives up
-    after that many accepted steps and returns −1 (state and out are then partial).
+    `stats` accumulates step counts (STAT_* slots); `work` is scratch space, a
+    (WORK_ROWS, N_STATE) array (see "Reference counting"). With max_steps ≥ 0 the call
+    gives up after that many accepted steps and returns −1 (state and out are then partial).
     """
     n = N_STATE
-    k1 = np.empty(n); k2 = np.empty(n); k3 = np.empty(n); k4 = np.empty(n)
-    k5 = np.empty(n); k6 = np.empty(n); k7 = np.empty(n)
-    y1 = np.empty(n); tmp = np.empty(n); err = np.empty(n)
+    k1, k2, k3, k4, k5, k6, k7 = work[0], work[1], work[2], work[3], work[4], work[5], work[6]
+    y1, tmp, err = work[7], work[8], work[9]
     clearance = p[P_CLEARANCE]
     t = t0
     t_end = t0 + n_samples * sample_dt
@@ -229,7 +241,7 @@ def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples:
     return h
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def rk4_step(t: float, state: np.ndarray, h: float, p: np.ndarray, k1: np.ndarray, k2: np.ndarray,
              k3: np.ndarray, k4: np.ndarray, tmp: np.ndarray) -> None:
     """One classical RK4 step of length h, in place."""

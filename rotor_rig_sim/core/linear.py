@@ -14,7 +14,7 @@ import numpy as np
 from scipy import linalg, optimize
 
 from rotor_rig_sim.core.config import RigConfig
-from rotor_rig_sim.core.integrator import integrate_samples
+from rotor_rig_sim.core.integrator import WORK_ROWS, integrate_samples
 from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, P_CONTACT_K, P_CONTACT_RATIO, P_FILM, P_GRAVITY, P_K, \
     P_LOAD, P_MASS, P_MB_B, P_MB_C, P_ROLLING, P_SUPPORT_K, build_parameters, rhs, set_speed_profile
 
@@ -152,7 +152,8 @@ def _settle(p: np.ndarray, positions: np.ndarray, duration_s: float = 5.0) -> np
     state[:8] = positions
     n = 1000
     samples = np.empty((n, N_STATE))
-    integrate_samples(state, 0.0, duration_s / n, n, p, 1e-5, 1e-7, 1e-3, samples, np.zeros(3, np.int64))
+    integrate_samples(state, 0.0, duration_s / n, n, p, 1e-5, 1e-7, 1e-3, samples, np.zeros(3, np.int64),
+                      np.zeros((WORK_ROWS, N_STATE)))
     return state[:8]
 
 

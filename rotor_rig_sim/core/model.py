@@ -105,7 +105,7 @@ def set_speed_profile(p: np.ndarray, omega_start: float, t_start: float, omega_t
     p[P_RAMP] = ramp_rad_s2 if ramp_rad_s2 > 0.0 else math.inf
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def speed_at(t: float, p: np.ndarray) -> tuple[float, float]:
     """Shaft speed ω (rad/s) and acceleration ω̇ (rad/s²) at time t."""
     w0 = p[P_OMEGA_START]
@@ -125,7 +125,7 @@ def speed_at(t: float, p: np.ndarray) -> tuple[float, float]:
     return w, -rate
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def station_force(i: int, x: float, y: float, vx: float, vy: float, omega: float,
                   p: np.ndarray) -> tuple[float, float]:
     """The state-dependent force on station i (N): its support at A/D, rub at B/C.
@@ -145,7 +145,7 @@ def station_force(i: int, x: float, y: float, vx: float, vy: float, omega: float
                      p[P_DISK_RADIUS])
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def rhs(t: float, s: np.ndarray, p: np.ndarray, ds: np.ndarray) -> None:
     """ds = d(state)/dt for state s at time t (model.md, dimensional form)."""
     omega, omega_dot = speed_at(t, p)
@@ -159,7 +159,7 @@ SIN_TAYLOR = tuple((-1.0) ** k / math.factorial(2 * k + 1) for k in range(7))
 COS_TAYLOR = tuple((-1.0) ** k / math.factorial(2 * k) for k in range(8))
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def rhs_near(t: float, s: np.ndarray, p: np.ndarray, theta0: float, cos0: float, sin0: float,
              ds: np.ndarray) -> None:
     """`rhs`, given cos and sin of an angle theta0 near the state's θ (a step's start):
@@ -182,7 +182,7 @@ def rhs_near(t: float, s: np.ndarray, p: np.ndarray, theta0: float, cos0: float,
     rhs_at(s, p, omega, omega_dot, cos0 * cos_d - sin0 * sin_d, sin0 * cos_d + cos0 * sin_d, ds)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def rhs_at(s: np.ndarray, p: np.ndarray, omega: float, omega_dot: float, cos_t: float,
            sin_t: float, ds: np.ndarray) -> None:
     """`rhs` given the speed, its rate and cos θ, sin θ of the state's shaft angle, so a
@@ -196,7 +196,7 @@ def rhs_at(s: np.ndarray, p: np.ndarray, omega: float, omega_dot: float, cos_t: 
     _newton(s, p, omega, omega_dot, cos_t, sin_t, fx0, fy0, fx1, fy1, fx2, fy2, fx3, fy3, ds)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def _newton(s: np.ndarray, p: np.ndarray, omega: float, omega_dot: float, cos_t: float, sin_t: float,
             fx0: float, fy0: float, fx1: float, fy1: float, fx2: float, fy2: float, fx3: float,
             fy3: float, ds: np.ndarray) -> None:
@@ -255,7 +255,7 @@ def _newton(s: np.ndarray, p: np.ndarray, omega: float, omega_dot: float, cos_t:
     ds[THETA] = omega
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def _station_force_jacobian(i: int, x: float, y: float, vx: float, vy: float, omega: float,
                             p: np.ndarray, local: np.ndarray) -> tuple[float, float]:
     """`station_force` of station i, and its derivatives divided by the station's mass
@@ -288,7 +288,7 @@ def _station_force_jacobian(i: int, x: float, y: float, vx: float, vy: float, om
     return fx0, fy0
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def rhs_jacobian(t: float, s: np.ndarray, p: np.ndarray, ds: np.ndarray, local: np.ndarray) -> tuple[float, float]:
     """`rhs` (the same value to rounding) and the state-dependent part of its Jacobian, from
     one evaluation of each force; returns (cos θ, sin θ) of the state's shaft angle.

@@ -43,7 +43,7 @@ RD_T2, RD_T3, RD_T4 = 0.386, 0.21, 0.63           # stage times c_i (stages 5 an
 RD_D1, RD_D2, RD_D3, RD_D4 = 0.25, -0.1043, 0.1035, -0.0362   # d_i (0 for stages 5 and 6)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def _factor(local: np.ndarray, p: np.ndarray, hg: float, lu: np.ndarray) -> None:
     """Block LU of the velocity Schur complement S = I − hγ·Dv − (hγ)²·Dp, in place in lu.
 
@@ -93,14 +93,14 @@ def _factor(local: np.ndarray, p: np.ndarray, hg: float, lu: np.ndarray) -> None
                 lu[ri + 1, cj + 1] -= l10 * u01 + l11 * u11
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def _block(lu: np.ndarray, i: int, j: int, a: float, b: float) -> tuple[float, float]:
     """Block (i, j) of lu times the 2-vector (a, b)."""
     return (lu[2 * i, 2 * j] * a + lu[2 * i, 2 * j + 1] * b,
             lu[2 * i + 1, 2 * j] * a + lu[2 * i + 1, 2 * j + 1] * b)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def _accel_change(p: np.ndarray, local: np.ndarray, i: int, x: tuple, y: tuple) -> tuple[float, float]:
     """Station i's row of Dp applied to the position vector (x, y): (−K x / m + local)."""
     k = P_K + 4 * i
@@ -111,7 +111,7 @@ def _accel_change(p: np.ndarray, local: np.ndarray, i: int, x: tuple, y: tuple) 
             -sy * inv_m + local[i, 2] * x[i] + local[i, 3] * y[i])
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always")
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def _substitute(lu: np.ndarray, a0: float, b0: float, a1: float, b1: float, a2: float, b2: float,
                 a3: float, b3: float) -> tuple[float, float, float, float, float, float, float, float]:
     """S⁻¹ z for z = (a_i, b_i) per station, S factored by `_factor` (straight-line, in
@@ -140,7 +140,7 @@ def _substitute(lu: np.ndarray, a0: float, b0: float, a1: float, b1: float, a2: 
     return a0, b0, a1, b1, a2, b2, a3, b3
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def _stage_solve(lu: np.ndarray, local: np.ndarray, p: np.ndarray, hg: float, w: np.ndarray,
                  r: np.ndarray, k: np.ndarray) -> None:
     """k = (I − hγJ)⁻¹ r for J = [[0, I, Dθ], [Dp, Dv, ·], [0, 0, 0]] over (positions,
@@ -172,7 +172,7 @@ def _stage_solve(lu: np.ndarray, local: np.ndarray, p: np.ndarray, hg: float, w:
     k[THETA] = r_theta
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def _theta_response(lu: np.ndarray, local: np.ndarray, hg: float, w: np.ndarray) -> None:
     """w = (I − hγJ)⁻¹ e_θ: J's θ column is the unbalance's ∂a/∂θ (local[:, 8:10]) and its θ
     row is zero, so a stage solve is linear in r_θ and needs this one vector per factor."""
@@ -186,23 +186,25 @@ def _theta_response(lu: np.ndarray, local: np.ndarray, hg: float, w: np.ndarray)
     w[THETA] = 1.0
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_samples: int,
                             p: np.ndarray, h: float, tolerance: float, max_step: float,
-                            out: np.ndarray, stats: np.ndarray, max_steps: int = -1) -> float:
+                            out: np.ndarray, stats: np.ndarray, work: np.ndarray, max_steps: int = -1) -> float:
     """As `integrate_samples`, with the linearly implicit RODAS4 method.
 
     The squeeze film at a journal near the shell is a very stiff damper on a light mass;
     explicit steps must then be tiny for stability alone. This method treats the film's
     (and the rub's) linearisation implicitly, so steps follow accuracy. Samples between
-    steps come from cubic Hermite interpolation of the end-point derivatives.
+    steps come from cubic Hermite interpolation of the end-point derivatives. Rows 14–17
+    of `work` hold the Jacobian's station blocks (`rhs_jacobian`), rows 18–25 the
+    factorisation (`_factor`).
     """
     n = N_STATE
-    f0 = np.empty(n); f1 = np.empty(n); fs = np.empty(n); ft = np.zeros(n)
-    u1 = np.empty(n); u2 = np.empty(n); u3 = np.empty(n); u4 = np.empty(n)
-    u5 = np.empty(n); u6 = np.empty(n)
-    y1 = np.empty(n); ys = np.empty(n); r = np.empty(n); w = np.empty(n)
-    local = np.empty((4, 10)); lu = np.empty((8, 8))
+    f0, f1, fs, ft, u1, u2, u3 = work[0], work[1], work[2], work[3], work[4], work[5], work[6]
+    u4, u5, u6, y1, ys, r, w = work[7], work[8], work[9], work[10], work[11], work[12], work[13]
+    local, lu = work[14:18], work[18:26]
+    for i in range(n):
+        ft[i] = 0.0
     clearance = p[P_CLEARANCE]
     g = RD_GAMMA
     t = t0
@@ -224,7 +226,8 @@ def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_sa
             for i in range(n):
                 ft[i] = (fs[i] - f0[i]) / dt
         else:
-            ft[:] = 0.0
+            for i in range(n):
+                ft[i] = 0.0
         rejected = False
         while True:
             hg = h * g

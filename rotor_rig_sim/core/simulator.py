@@ -15,7 +15,7 @@ from numba import njit
 
 from rotor_rig_sim.core.config import PRELOAD_MAX_N, RigConfig
 from rotor_rig_sim.core.explicit import integrate_samples_bs3
-from rotor_rig_sim.core.integrator import STAT_FORCED, STAT_REJECTED, STAT_STEPS, integrate_samples
+from rotor_rig_sim.core.integrator import STAT_FORCED, STAT_REJECTED, STAT_STEPS, WORK_ROWS, integrate_samples
 from rotor_rig_sim.core.rosenbrock import integrate_samples_stiff
 from rotor_rig_sim.core.probe_faults import FAULT_KINDS, ProbeFaults, apply_probe_faults
 from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, P_CONTACT_RATIO, P_RUB_DELTA_B, THETA, build_parameters, \
@@ -265,6 +265,7 @@ class RigSimulator:
         fluid = config.oil_film_supports()
         self._fluid = (0 in fluid, 3 in fluid)   # config-constant: looked up once, not per block
         self._faults = self.parameters.probe_faults()   # kept with `parameters` by set_parameters
+        self._work = np.zeros((WORK_ROWS, N_STATE))      # the integrators' scratch space
         self.reset()
         self._compile_integrators()
 
@@ -277,7 +278,7 @@ class RigSimulator:
         out = np.empty((1, N_STATE))
         for integrate in INTEGRATORS:
             integrate(self._state.copy(), self.time_s, self.sample_dt, 1, self._p, self.sample_dt,
-                      self.tolerance, self.max_step, out, np.zeros(3, dtype=np.int64), -1)
+                      self.tolerance, self.max_step, out, np.zeros(3, dtype=np.int64), self._work, -1)
 
     # --- state -----------------------------------------------------------------------
     def reset(self, at_speed: bool = True) -> None:
@@ -423,7 +424,7 @@ class RigSimulator:
         method = self._method
         self._h[method] = INTEGRATORS[method](self._state, t0, self.sample_dt, n_samples, self._p,
                                               self._h[method], self.tolerance, self.max_step,
-                                              samples, self._stats, -1)
+                                              samples, self._stats, self._work, -1)
         self._last_steps = int(self._stats[STAT_STEPS]) - before
         if math.isinf(self._decision_steps):
             self._decision_steps = self._last_steps
@@ -438,7 +439,7 @@ class RigSimulator:
         trial = self._state.copy()
         stats = np.zeros(3, dtype=np.int64)
         h = INTEGRATORS[other](trial, t0, self.sample_dt, n_samples, self._p, self._h[other],
-                               self.tolerance, self.max_step, samples, stats, budget)
+                               self.tolerance, self.max_step, samples, stats, self._work, budget)
         if h <= 0.0:
             return False
         self._method = other

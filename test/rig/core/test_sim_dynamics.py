@@ -10,7 +10,7 @@ import pytest
 from rotor_rig_sim.core import linear
 from rotor_rig_sim.core.config import load_config
 from rotor_rig_sim.core.forces import oil_film_force
-from rotor_rig_sim.core.integrator import integrate_samples
+from rotor_rig_sim.core.integrator import WORK_ROWS, integrate_samples
 from rotor_rig_sim.core.rosenbrock import RD_GAMMA, _factor, _stage_solve, _theta_response, integrate_samples_stiff
 from rotor_rig_sim.core.model import NEAR_ANGLE_RAD, N_STATE, THETA, build_parameters, rhs, rhs_jacobian, rhs_near
 from rotor_rig_sim.core.simulator import DEFAULT_TOLERANCE, LiveParameters, RigSimulator
@@ -82,7 +82,8 @@ def decay_run(config, omega, kick_m, duration_s=1.0, n=20000):
     equilibrium = state[:8].copy()
     state[2] += kick_m
     out = np.empty((n, N_STATE))
-    integrate_samples(state, 0.0, duration_s / n, n, p, 1e-5, 1e-8, 1e-3, out, np.zeros(3, np.int64))
+    integrate_samples(state, 0.0, duration_s / n, n, p, 1e-5, 1e-8, 1e-3, out, np.zeros(3, np.int64),
+                      np.zeros((WORK_ROWS, N_STATE)))
     return out[:, :8] - equilibrium, duration_s / n
 
 
@@ -150,7 +151,8 @@ def whirling(test_rig):
 def integrate_from(sim, integrate, tolerance, n):
     state = sim.state
     out = np.empty((n, N_STATE))
-    integrate(state, sim.time_s, 1e-4, n, sim._p, 1e-5, tolerance, 1e-3, out, np.zeros(3, np.int64), -1)
+    integrate(state, sim.time_s, 1e-4, n, sim._p, 1e-5, tolerance, 1e-3, out, np.zeros(3, np.int64),
+              np.zeros((WORK_ROWS, N_STATE)), -1)
     return out[:, :8]
 
 
@@ -233,7 +235,7 @@ def test_adaptive_and_fixed_step_integrators_give_the_same_response(paper_rig):
     n = revolutions * 32 + 1
     out = np.empty((n, N_STATE))
     integrate_samples(state, 0.0, 2 * math.pi / omega / 32, n, p, 1e-5, 1e-9, 1e-3, out,
-                      np.zeros(3, np.int64))
+                      np.zeros(3, np.int64), np.zeros((WORK_ROWS, N_STATE)))
     adaptive_poincare = out[32::32, :8]
     assert np.abs(adaptive_poincare - sweep.poincare_m[0]).max() < 1e-3 * paper_rig.bearing.clearance_m
 
