@@ -203,8 +203,6 @@ def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_sa
     f0, f1, fs, ft, u1, u2, u3 = work[0], work[1], work[2], work[3], work[4], work[5], work[6]
     u4, u5, u6, y1, ys, r, w = work[7], work[8], work[9], work[10], work[11], work[12], work[13]
     local, lu = work[14:18], work[18:26]
-    for i in range(n):
-        ft[i] = 0.0
     clearance = p[P_CLEARANCE]
     g = RD_GAMMA
     t = t0
