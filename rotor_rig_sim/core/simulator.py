@@ -18,8 +18,8 @@ from rotor_rig_sim.core.explicit import integrate_samples_bs3
 from rotor_rig_sim.core.integrator import STAT_FORCED, STAT_REJECTED, STAT_STEPS, WORK_ROWS, integrate_samples
 from rotor_rig_sim.core.rosenbrock import integrate_samples_stiff
 from rotor_rig_sim.core.probe_faults import FAULT_KINDS, ProbeFaults, apply_probe_faults
-from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, P_CONTACT_RATIO, P_RUB_DELTA_B, THETA, build_parameters, \
-    set_speed_profile, speed_at
+from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, P_CONTACT_RATIO, P_RUB_DELTA_B, P_RUB_DELTA_C, P_RUB_K, \
+    THETA, build_parameters, set_speed_profile, speed_at
 from rotor_diagnostics.core.stream import ProbeBlock
 
 RPM_TO_RAD_S = math.pi / 30.0
@@ -48,17 +48,23 @@ PROBE_COST_JUMP = 4.0
 
 
 @njit(cache=True, error_model="numpy")
-def _block_outputs(samples: np.ndarray, clearance: float, delta_b: float, delta_c: float,
-                   fluid_a: bool, fluid_d: bool, last_turn: float, signals: np.ndarray,
-                   keyphasor: np.ndarray, truth: np.ndarray) -> None:
-    """One pass over a block's samples: probe signals (µm, channel order x_A, y_A, x_B, …),
-    keyphasor pulses and the ground-truth reductions (the `TRUTH_*` slots of `truth`).
+def _block_outputs(samples: np.ndarray, t0: float, sample_dt: float, p: np.ndarray,
+                   fluid_a: bool, fluid_d: bool, last_turn: float, state: np.ndarray,
+                   times: np.ndarray, signals: np.ndarray, keyphasor: np.ndarray,
+                   truth: np.ndarray) -> None:
+    """One pass over a block's samples: sample times, probe signals (µm, channel order x_A,
+    y_A, x_B, …), keyphasor pulses and the ground truth (the `TRUTH_*` slots of `truth`);
+    then θ of `state` is wrapped by whole turns (the keyphasor continues seamlessly).
 
     Compiled, since per-sample work in Python (a dozen numpy reductions per block) cost as
-    much as the integration itself in smooth motion. Radii are compared and maximised as
-    squares (one square root per reduction, not four per sample).
+    much as the integration itself in smooth motion, and so is everything per block that
+    numpy would do in several calls (~20 µs of a smooth regime's 80 µs block). Radii are
+    compared and maximised as squares (one square root per reduction, not four per sample).
     """
     n = samples.shape[0]
+    clearance = p[P_CLEARANCE]
+    delta_b = p[P_RUB_DELTA_B]
+    delta_c = p[P_RUB_DELTA_C]
     ecc2_max = 0.0
     r2_b_max = 0.0
     r2_c_max = 0.0
@@ -69,6 +75,7 @@ def _block_outputs(samples: np.ndarray, clearance: float, delta_b: float, delta_
     delta2_b = delta_b * delta_b
     delta2_c = delta_c * delta_c
     for k in range(n):
+        times[k] = t0 + k * sample_dt
         for j in range(4):
             signals[2 * j, k] = samples[k, j] * 1e6
             signals[2 * j + 1, k] = samples[k, 4 + j] * 1e6
@@ -93,15 +100,26 @@ def _block_outputs(samples: np.ndarray, clearance: float, delta_b: float, delta_
         if k == n - 1:
             truth[TRUTH_ECC_A] = math.sqrt(ecc2_a) / clearance
             truth[TRUTH_ECC_D] = math.sqrt(ecc2_d) / clearance
-    truth[TRUTH_ECC_MAX] = math.sqrt(ecc2_max) / clearance
-    truth[TRUTH_R_B] = math.sqrt(r2_b_max)
-    truth[TRUTH_R_C] = math.sqrt(r2_c_max)
+    r_b = math.sqrt(r2_b_max)
+    r_c = math.sqrt(r2_c_max)
+    kc = p[P_RUB_K]
+    truth[TRUTH_ECC_MAX] = math.sqrt(ecc2_max) / clearance   # 0 with no fluid bearing
+    truth[TRUTH_R_B] = r_b
+    truth[TRUTH_R_C] = r_c
     truth[TRUTH_IN_B] = in_b
     truth[TRUTH_IN_C] = in_c
     truth[TRUTH_FRACTION] = either / n
+    truth[TRUTH_FORCE_B] = kc * max(0.0, r_b - delta_b) if math.isfinite(delta_b) else 0.0
+    truth[TRUTH_FORCE_C] = kc * max(0.0, r_c - delta_c) if math.isfinite(delta_c) else 0.0
+    truth[TRUTH_SPEED] = speed_at(t0 + n * sample_dt, p)[0]
+    turns = math.floor(state[THETA] / TWO_PI)
+    state[THETA] -= turns * TWO_PI
+    truth[TRUTH_LAST_TURN] = math.floor(samples[n - 1, THETA] / TWO_PI) - turns
 
 
-TRUTH_ECC_A, TRUTH_ECC_D, TRUTH_ECC_MAX, TRUTH_R_B, TRUTH_R_C, TRUTH_IN_B, TRUTH_IN_C, TRUTH_FRACTION = range(8)
+(TRUTH_ECC_A, TRUTH_ECC_D, TRUTH_ECC_MAX, TRUTH_R_B, TRUTH_R_C, TRUTH_IN_B, TRUTH_IN_C, TRUTH_FRACTION,
+ TRUTH_FORCE_B, TRUTH_FORCE_C, TRUTH_SPEED, TRUTH_LAST_TURN) = range(12)
+TRUTH_SIZE = 12
 
 
 class ParameterError(ValueError):
@@ -364,7 +382,7 @@ class RigSimulator:
         """
         t0 = self.time_s
         samples = np.empty((n_samples, N_STATE))
-        steps_before = self._stats.copy()
+        steps_before = self._stats.tolist()
         saved_state = self._state.copy()
         try:
             self._integrate(t0, n_samples, samples)
@@ -376,13 +394,12 @@ class RigSimulator:
             return self.advance(n_samples)
         self._sample_index += n_samples
         self.last_positions_m = samples[:, :8]
-        times = t0 + np.arange(n_samples) * self.sample_dt
+        times = np.empty(n_samples)
         signals = np.empty((8, n_samples))
         keyphasor = np.empty(n_samples)
-        truth = np.empty(8)
-        p = self._p
-        _block_outputs(samples, p[P_CLEARANCE], p[P_RUB_DELTA_B], p[P_RUB_DELTA_B + 1],
-                       self._fluid[0], self._fluid[1], self._last_turn, signals, keyphasor, truth)
+        truth = np.empty(TRUTH_SIZE)
+        _block_outputs(samples, t0, self.sample_dt, self._p, self._fluid[0], self._fluid[1],
+                       self._last_turn, self._state, times, signals, keyphasor, truth)
         noise = self.parameters.probe_noise_um
         if noise > 0.0:
             signals += self._rng.normal(0.0, noise, signals.shape)
@@ -390,11 +407,7 @@ class RigSimulator:
             times, signals, keyphasor, samples[:, THETA], self._faults,
             self._fault_rng, self._fault_onset_s)
         block = ProbeBlock(time_s=times, displacement_um=displacement, keyphasor=keyphasor)
-        # Keep θ small: wrap it by whole turns (the keyphasor continues seamlessly).
-        turns = math.floor(self._state[THETA] / TWO_PI)
-        self._state[THETA] -= turns * TWO_PI
-        self._last_turn = math.floor(samples[-1, THETA] / TWO_PI) - turns
-        return block, self._ground_truth(truth, any(self._fluid), self._stats - steps_before)
+        return block, self._ground_truth(truth.tolist(), steps_before)
 
     def _integrate(self, t0: float, n_samples: int, samples: np.ndarray) -> None:
         """Integrate one block with whichever integrator is cheaper for the motion now.
@@ -450,31 +463,30 @@ class RigSimulator:
         self._decision_steps = self._last_steps
         return True
 
-    def _ground_truth(self, truth: np.ndarray, has_fluid: bool, steps: np.ndarray) -> RigState:
-        """The block's RigState from the reductions of `_block_outputs`.
+    def _ground_truth(self, truth: list[float], steps_before: list[int]) -> RigState:
+        """The block's RigState from the `TRUTH_*` values of `_block_outputs`.
 
         A rolling support has no clearance to reach: its ratio is reported (journal
         displacement over the fluid clearance) but never counts as shell contact.
         """
-        delta_b = self._p[P_RUB_DELTA_B]
-        delta_c = self._p[P_RUB_DELTA_B + 1]
-        kc = self.parameters.stator_stiffness
-        fluid_max = float(truth[TRUTH_ECC_MAX]) if has_fluid else 0.0
-        r_b, r_c = float(truth[TRUTH_R_B]), float(truth[TRUTH_R_C])
+        self._last_turn = truth[TRUTH_LAST_TURN]
+        stats = self._stats.tolist()
+        fluid_max = truth[TRUTH_ECC_MAX]
         return RigState(
             time_s=self.time_s,
-            speed_rpm=self.speed_rad_s / RPM_TO_RAD_S,
-            journal_eccentricity_a=float(truth[TRUTH_ECC_A]),
-            journal_eccentricity_d=float(truth[TRUTH_ECC_D]),
+            speed_rpm=truth[TRUTH_SPEED] / RPM_TO_RAD_S,
+            journal_eccentricity_a=truth[TRUTH_ECC_A],
+            journal_eccentricity_d=truth[TRUTH_ECC_D],
             journal_eccentricity_max=fluid_max,
-            disk_b_radius_um=r_b * 1e6,
-            disk_c_radius_um=r_c * 1e6,
-            rub_contact_b=bool(truth[TRUTH_IN_B] > 0),
-            rub_contact_c=bool(truth[TRUTH_IN_C] > 0),
-            rub_contact_fraction=float(truth[TRUTH_FRACTION]),
-            rub_force_b_n=float(kc * max(0.0, r_b - delta_b)) if math.isfinite(delta_b) else 0.0,
-            rub_force_c_n=float(kc * max(0.0, r_c - delta_c)) if math.isfinite(delta_c) else 0.0,
+            disk_b_radius_um=truth[TRUTH_R_B] * 1e6,
+            disk_c_radius_um=truth[TRUTH_R_C] * 1e6,
+            rub_contact_b=truth[TRUTH_IN_B] > 0,
+            rub_contact_c=truth[TRUTH_IN_C] > 0,
+            rub_contact_fraction=truth[TRUTH_FRACTION],
+            rub_force_b_n=truth[TRUTH_FORCE_B],
+            rub_force_c_n=truth[TRUTH_FORCE_C],
             bearing_contact=bool(fluid_max >= self._p[P_CONTACT_RATIO]),
-            integration_steps=int(steps[STAT_STEPS]),
-            rejected_steps=int(steps[STAT_REJECTED] + steps[STAT_FORCED]),
+            integration_steps=stats[STAT_STEPS] - steps_before[STAT_STEPS],
+            rejected_steps=(stats[STAT_REJECTED] - steps_before[STAT_REJECTED]
+                            + stats[STAT_FORCED] - steps_before[STAT_FORCED]),
         )
