@@ -32,7 +32,7 @@ from rotor_rig_sim.analysis.sweep import point_parameters, run_sweep  # noqa: E4
 
 POINTS = 300
 TRANSIENT, KEEP, STEPS = 200, 100, 256
-TARGET_S = 20.0
+TARGET_S = 5.0                   # issue 13: the 300 × 300 × 256 sweep in ≤ 5 s on two cores
 
 
 @njit(cache=True)
