@@ -28,7 +28,8 @@ def peak_to_peak_and_mean(values: np.ndarray) -> tuple[float, float]:
     if values.shape[0] == 0:
         return np.nan, np.nan
     lo, hi, total = np.inf, -np.inf, 0.0
-    for v in values:
+    for i in range(values.shape[0]):     # an index loop: numba's value iteration does not vectorise
+        v = values[i]
         lo = v if v < lo else lo
         hi = v if v > hi else hi
         total += v
