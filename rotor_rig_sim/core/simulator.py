@@ -117,9 +117,9 @@ def _block_outputs(samples: np.ndarray, t0: float, sample_dt: float, p: np.ndarr
     truth[TRUTH_LAST_TURN] = math.floor(samples[n - 1, THETA] / TWO_PI) - turns
 
 
-(TRUTH_ECC_A, TRUTH_ECC_D, TRUTH_ECC_MAX, TRUTH_R_B, TRUTH_R_C, TRUTH_IN_B, TRUTH_IN_C, TRUTH_FRACTION,
- TRUTH_FORCE_B, TRUTH_FORCE_C, TRUTH_SPEED, TRUTH_LAST_TURN) = range(12)
 TRUTH_SIZE = 12
+(TRUTH_ECC_A, TRUTH_ECC_D, TRUTH_ECC_MAX, TRUTH_R_B, TRUTH_R_C, TRUTH_IN_B, TRUTH_IN_C, TRUTH_FRACTION,
+ TRUTH_FORCE_B, TRUTH_FORCE_C, TRUTH_SPEED, TRUTH_LAST_TURN) = range(TRUTH_SIZE)
 
 
 class ParameterError(ValueError):
@@ -407,7 +407,9 @@ class RigSimulator:
             times, signals, keyphasor, samples[:, THETA], self._faults,
             self._fault_rng, self._fault_onset_s)
         block = ProbeBlock(time_s=times, displacement_um=displacement, keyphasor=keyphasor)
-        return block, self._ground_truth(truth.tolist(), steps_before)
+        values = truth.tolist()
+        self._last_turn = values[TRUTH_LAST_TURN]
+        return block, self._ground_truth(values, steps_before)
 
     def _integrate(self, t0: float, n_samples: int, samples: np.ndarray) -> None:
         """Integrate one block with whichever integrator is cheaper for the motion now.
@@ -469,7 +471,6 @@ class RigSimulator:
         A rolling support has no clearance to reach: its ratio is reported (journal
         displacement over the fluid clearance) but never counts as shell contact.
         """
-        self._last_turn = truth[TRUTH_LAST_TURN]
         stats = self._stats.tolist()
         fluid_max = truth[TRUTH_ECC_MAX]
         return RigState(
