@@ -152,7 +152,8 @@ class ProbeBuffer:
         keep_from = self._find_gaps(t, dt, jumps)
         self._last_time = float(t[-1])
         if dt is not None:
-            self._append(t[keep_from:], d[:, keep_from:], k[keep_from:])
+            self._start, self._end = _store(self._data, self._start, self._end, self._capacity,
+                                            t, d, k, keep_from)
         return True
 
     def _parse(self, block: ProbeBlock) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
@@ -230,23 +231,6 @@ class ProbeBuffer:
             self._start = self._end
             keep_from = last + 1
         return keep_from
-
-    def _append(self, t: np.ndarray, d: np.ndarray, k: np.ndarray) -> None:
-        n = t.shape[0]
-        cap = self._capacity
-        if n > cap:
-            t, d, k, n = t[-cap:], d[:, -cap:], k[-cap:], cap
-        data = self._data
-        if self._end + n > data.shape[1]:
-            keep = min(self._end - self._start, cap - n)
-            data[:, :keep] = data[:, self._end - keep:self._end]
-            self._start, self._end = 0, keep
-        end = self._end + n
-        data[_TIME_ROW, self._end:end] = t
-        data[1:_KEY_ROW, self._end:end] = d
-        data[_KEY_ROW, self._end:end] = k
-        self._end = end
-        self._start = max(self._start, end - cap)
 
     # ------------------------------------------------------------------ reading
     @property
@@ -402,6 +386,35 @@ def _scan(t: np.ndarray, d: np.ndarray, k: np.ndarray, range_um: float, dt: floa
     fingerprint = _fingerprint(np.ascontiguousarray(d).reshape(-1).view(np.uint64),
                                np.ascontiguousarray(k).view(np.uint64))
     return increasing, last_pulse, jumps, missing_s, last_jump, fingerprint
+
+
+@njit(cache=True)
+def _store(data: np.ndarray, start: int, end: int, capacity: int, t: np.ndarray, d: np.ndarray,
+           k: np.ndarray, first: int) -> tuple[int, int]:
+    """Append samples `first`… of a block (time t, displacements d, keyphasor k) to the
+    buffered stretch data[:, start:end]; return its new (start, end), at most `capacity`
+    samples. data has twice the capacity's columns: when the block does not fit after
+    `end`, the newest samples that stay move to the front first (one copy per capacity's
+    worth of blocks). One compiled call instead of three slice assignments per block."""
+    n = t.shape[0] - first
+    if n > capacity:
+        first += n - capacity
+        n = capacity
+    if end + n > data.shape[1]:
+        keep = min(end - start, capacity - n)
+        for r in range(data.shape[0]):
+            for i in range(keep):        # forward: the source lies after the destination
+                data[r, i] = data[r, end - keep + i]
+        start, end = 0, keep
+    for i in range(n):
+        data[_TIME_ROW, end + i] = t[first + i]
+    for c in range(d.shape[0]):
+        for i in range(n):
+            data[1 + c, end + i] = d[c, first + i]
+    for i in range(n):
+        data[_KEY_ROW, end + i] = k[first + i]
+    end += n
+    return max(start, end - capacity), end
 
 
 @njit(cache=True)

@@ -218,3 +218,25 @@ def test_fill_nan_interpolates_linearly():
     v = np.array([np.nan, 1.0, np.nan, 3.0, np.nan, np.nan, 6.0, np.nan])
     assert np.allclose(fill_nan(v), [1.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 6.0])
     assert np.all(fill_nan(np.full(4, np.nan)) == 0.0)
+
+
+def test_window_is_always_the_newest_capacity_of_the_stream():
+    """Past its capacity the buffer keeps exactly the newest samples, across the moves of
+    its storage to the front and for a block longer than the capacity itself."""
+    blocks = stream(0.5)
+    capacity_s = 0.01205
+    capacity = int(np.ceil(capacity_s * FS)) + 1    # samples spanning at least capacity_s: 122
+    buf = ProbeBuffer(BufferSettings(capacity_s=capacity_s))
+    sent_t, sent_d, sent_k = [], [], []
+    for block in blocks + [ProbeBlock(*(np.concatenate(parts, axis=-1) for parts in zip(
+            *[(b.time_s + 0.5, b.displacement_um, b.keyphasor) for b in stream(0.04)])))]:
+        assert buf.push(block)
+        sent_t.append(block.time_s)
+        sent_d.append(block.displacement_um)
+        sent_k.append(block.keyphasor)
+        keep = min(sum(t.shape[0] for t in sent_t), capacity)
+        win = buf.window()
+        np.testing.assert_array_equal(win.time_s, np.concatenate(sent_t)[-keep:])
+        np.testing.assert_array_equal(win.displacement_um, np.concatenate(sent_d, axis=1)[:, -keep:])
+        np.testing.assert_array_equal(win.keyphasor, np.concatenate(sent_k)[-keep:])
+    assert sent_t[-1].shape[0] > capacity and buf.counters.gaps == 0
