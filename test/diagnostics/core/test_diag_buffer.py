@@ -223,20 +223,22 @@ def test_fill_nan_interpolates_linearly():
 def test_window_is_always_the_newest_capacity_of_the_stream():
     """Past its capacity the buffer keeps exactly the newest samples, across the moves of
     its storage to the front and for a block longer than the capacity itself."""
-    blocks = stream(0.5)
     capacity_s = 0.01205
     capacity = int(np.ceil(capacity_s * FS)) + 1    # samples spanning at least capacity_s: 122
+    tail = stream(0.04)                             # 400 samples, sent as one block after 0.5 s
+    long_block = ProbeBlock(np.concatenate([b.time_s for b in tail]) + 0.5,
+                            np.hstack([b.displacement_um for b in tail]),
+                            np.concatenate([b.keyphasor for b in tail]))
+    assert long_block.n_samples > capacity
     buf = ProbeBuffer(BufferSettings(capacity_s=capacity_s))
-    sent_t, sent_d, sent_k = [], [], []
-    for block in blocks + [ProbeBlock(*(np.concatenate(parts, axis=-1) for parts in zip(
-            *[(b.time_s + 0.5, b.displacement_um, b.keyphasor) for b in stream(0.04)])))]:
+    sent: list[ProbeBlock] = []
+    for block in stream(0.5) + [long_block]:
         assert buf.push(block)
-        sent_t.append(block.time_s)
-        sent_d.append(block.displacement_um)
-        sent_k.append(block.keyphasor)
-        keep = min(sum(t.shape[0] for t in sent_t), capacity)
+        sent.append(block)
+        keep = min(sum(b.n_samples for b in sent), capacity)
         win = buf.window()
-        np.testing.assert_array_equal(win.time_s, np.concatenate(sent_t)[-keep:])
-        np.testing.assert_array_equal(win.displacement_um, np.concatenate(sent_d, axis=1)[:, -keep:])
-        np.testing.assert_array_equal(win.keyphasor, np.concatenate(sent_k)[-keep:])
-    assert sent_t[-1].shape[0] > capacity and buf.counters.gaps == 0
+        np.testing.assert_array_equal(win.time_s, np.concatenate([b.time_s for b in sent])[-keep:])
+        np.testing.assert_array_equal(win.displacement_um,
+                                      np.hstack([b.displacement_um for b in sent])[:, -keep:])
+        np.testing.assert_array_equal(win.keyphasor, np.concatenate([b.keyphasor for b in sent])[-keep:])
+    assert buf.counters.gaps == 0
