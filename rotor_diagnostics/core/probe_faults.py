@@ -214,19 +214,44 @@ def fill_nan_rows(d: np.ndarray) -> np.ndarray:
     return np.vstack([fill_nan(row) for row in d])
 
 
+@njit(cache=True)
 def drift_fit(time_s: np.ndarray, values: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(slope per second, R²) of a least-squares line through each row of values."""
-    tc = time_s - time_s.mean()
-    vc = values - values.mean(axis=1, keepdims=True)
-    sxx = float(np.sum(tc * tc))
-    if values.shape[1] < 3 or sxx <= 0.0:
-        return np.zeros(values.shape[0]), np.zeros(values.shape[0])
-    slope = vc @ tc / sxx
-    total = np.sum(vc * vc, axis=1)
-    explained = slope ** 2 * sxx
-    with np.errstate(invalid="ignore", divide="ignore"):
-        r2 = np.where(total > 0.0, explained / total, 0.0)
+    """(slope per second, R²) of a least-squares line through each row of values (zeros for
+    fewer than 3 points or one time); one compiled pass per row."""
+    rows, n = values.shape
+    slope, r2 = np.zeros(rows), np.zeros(rows)
+    t_mean = time_s.sum() / n if n else 0.0
+    sxx = 0.0
+    for i in range(n):
+        sxx += (time_s[i] - t_mean) ** 2
+    if n < 3 or sxx <= 0.0:
+        return slope, r2
+    for r in range(rows):
+        v_mean = values[r].sum() / n
+        sxy = svv = 0.0
+        for i in range(n):
+            v = values[r, i] - v_mean
+            sxy += v * (time_s[i] - t_mean)
+            svv += v * v
+        slope[r] = sxy / sxx
+        r2[r] = slope[r] ** 2 * sxx / svv if svv > 0.0 else 0.0
     return slope, r2
+
+
+@njit(cache=True)
+def _steady_pulses(keyphasor: np.ndarray, time_s: np.ndarray, max_change: float) -> np.ndarray:
+    """Indices of the keyphasor samples (> 0.5) if their periods spread by no more than
+    `max_change` of the mean period (a constant speed), else none; none for fewer than 4."""
+    pulses = np.flatnonzero(keyphasor > 0.5)
+    if pulses.shape[0] < 4:
+        return pulses[:0]
+    shortest, longest, total = np.inf, -np.inf, 0.0
+    for k in range(pulses.shape[0] - 1):
+        period = time_s[pulses[k + 1]] - time_s[pulses[k]]
+        shortest, longest, total = min(shortest, period), max(longest, period), total + period
+    if longest - shortest > max_change * total / (pulses.shape[0] - 1):
+        return pulses[:0]
+    return pulses
 
 
 @njit(cache=True)
@@ -302,11 +327,8 @@ class ProbeFaultDetector:
         if window.n_samples < n:
             return {}
         t = window.time_s[-n:]
-        pulses = np.flatnonzero(window.keyphasor[-n:] > 0.5)
-        if pulses.size < 4:
-            return {}
-        periods = np.diff(t[pulses])
-        if np.ptp(periods) > s.drift_max_speed_change * periods.mean():
+        pulses = _steady_pulses(window.keyphasor[-n:], t, s.drift_max_speed_change)
+        if pulses.size == 0:
             return {}
         mid, means = self._revolutions(t, window.displacement_um[:, -n:], pulses)
         slope, r2 = drift_fit(mid, means)
