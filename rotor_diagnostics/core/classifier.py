@@ -25,7 +25,7 @@ passes every verdict through a `Debouncer`, so user classifiers are scored on eq
 - *sub-synchronous line*: the strongest forward line of the monitored plane's Hz spectrum
   in 0.1–0.9X counts if ≥ `subsync_min_um`, ≥ `subsync_min_ratio_to_1x` × forward 1X and
   ≥ `subsync_min_snr` × the noise floor.
-- *trend*: per line (`features.SubsyncHistory`): a sighting continues the current line
+- *trend*: per line (`subsync_history.SubsyncHistory`): a sighting continues the current line
   while it is continuous in frequency and time; a jump to another line (a whirl at 15 Hz,
   later a whip at 31 Hz) starts a new trend. Over the current line's newest sightings
   (spanning a few per cent of speed, within the last few seconds), d ln f / d ln speed ≥

@@ -27,8 +27,7 @@ from rotor_diagnostics.core.baseline import VectorBaseline
 from rotor_diagnostics.core.bode import NaturalFrequencyLearner
 from rotor_diagnostics.core.buffer import ProbeBuffer, ProbeHealth, StreamCounters
 from rotor_diagnostics.core.classifier import (CONDITIONS, OIL_WHIP, OIL_WHIRL, RUB, UNKNOWN, Classifier, Debouncer, RuleClassifier, Verdict, as_classifier, check_verdict)
-from rotor_diagnostics.core.features import (PlaneFeatures, SubsyncHistory, VectorStep, WindowFeatures, plane_features,
-                                             plane_spectra)
+from rotor_diagnostics.core.features import PlaneFeatures, VectorStep, WindowFeatures, plane_features, plane_spectra
 from rotor_diagnostics.core.keyphasor import irregular_revolutions, pulse_times
 from rotor_diagnostics.core.levels import Level, worst
 from rotor_diagnostics.core.order_tracking import order_track
@@ -37,6 +36,7 @@ from rotor_diagnostics.core.probe_faults import (ProbeFaultDetector, SlowRoll, f
 from rotor_diagnostics.core.settings import DiagnosticsSettings
 from rotor_diagnostics.core.severity import assess_severity
 from rotor_diagnostics.core.stream import STATIONS, ProbeBlock
+from rotor_diagnostics.core.subsync_history import SubsyncHistory
 
 CHECKS: tuple[str, ...] = ("condition", "oil whirl", "oil whip", "rub", "vibration level", "probes")
 _CHECK_OF = {OIL_WHIRL: "oil whirl", OIL_WHIP: "oil whip", RUB: "rub"}

@@ -6,7 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rotor_diagnostics.core.features import FeatureSettings, SpectralLine, SubsyncHistory, plane_features
+from rotor_diagnostics.core.features import FeatureSettings, SpectralLine, plane_features
+from rotor_diagnostics.core.subsync_history import SubsyncHistory
 from rotor_diagnostics.core.orbit import flattening, keyphasor_dots
 from rotor_diagnostics.core.keyphasor import pulse_times
 from rotor_diagnostics.core.order_tracking import order_track
