@@ -24,7 +24,8 @@ from __future__ import annotations
 import cmath
 import math
 from dataclasses import dataclass, field
-from typing import Mapping
+from functools import cached_property
+from typing import Collection, Mapping
 
 import numpy as np
 
@@ -134,8 +135,48 @@ class OrbitShape:
 
 
 @dataclass(frozen=True)
+class _PlaneRecord:
+    """What a plane's spectral features are measured from, kept until one is read. The
+    time samples are copies when the Hz spectrum is still to be computed (the pipeline's
+    are views of its buffer, valid until the next block)."""
+
+    x_time_um: np.ndarray
+    y_time_um: np.ndarray
+    sample_period_s: float
+    tracked_x_um: np.ndarray
+    tracked_y_um: np.ndarray
+    tracked: OrderTracked
+    settings: FeatureSettings
+    coefficients: list[complex]         # the order spectrum at `_ORDERS_READ`
+    spectrum_hz: FullSpectrum | None
+
+
+@dataclass(frozen=True)
+class _SpectralFeatures:
+    """The features of a plane read off its spectra and orbit (see `PlaneFeatures`)."""
+
+    fractional: tuple[FractionalLine, ...]
+    subsync_hz: SpectralLine | None
+    subsync_order: SpectralLine | None
+    forward_peak_hz: SpectralLine | None
+    reverse_peak_hz: SpectralLine | None
+    reverse_energy_fraction: float
+    orbit: OrbitShape
+    noise_floor_um: float
+    spectrum_hz: FullSpectrum
+
+
+@dataclass(frozen=True)
 class PlaneFeatures:
-    """Features of one probe plane over one window (µm, Hz, orders)."""
+    """Features of one probe plane over one window (µm, Hz, orders).
+
+    The levels, the DC position and the harmonics are measured with the plane. The rest
+    (the lines, the fractional orders, the reverse energy, the orbit shape, the noise floor
+    and the Hz spectrum) is measured when one of them is first read, all at once, and kept:
+    the rules read them on the monitored and the rub planes only, so another plane costs
+    its levels and 1X vector alone, and a reader of every plane (the learnt classifier, the
+    feature table) gets the same numbers whenever it reads them.
+    """
 
     station: str
     pk_pk_x_um: float
@@ -143,18 +184,53 @@ class PlaneFeatures:
     dc_x_um: float
     dc_y_um: float
     harmonics: tuple[Harmonic, ...]
-    fractional: tuple[FractionalLine, ...]
-    subsync_hz: SpectralLine | None
-    subsync_order: SpectralLine | None
-    forward_peak_hz: SpectralLine | None
-    reverse_peak_hz: SpectralLine | None
     reverse_forward_1x: float
     reverse_forward_2x: float
-    reverse_energy_fraction: float
-    orbit: OrbitShape
-    noise_floor_um: float
-    spectrum_hz: FullSpectrum = field(repr=False)
     spectrum_order: FullSpectrum = field(repr=False)
+    _record: _PlaneRecord = field(repr=False, compare=False)
+
+    @cached_property
+    def _spectral(self) -> _SpectralFeatures:
+        return _spectral_features(self, self._record)
+
+    @property
+    def fractional(self) -> tuple[FractionalLine, ...]:
+        return self._spectral.fractional
+
+    @property
+    def subsync_hz(self) -> SpectralLine | None:
+        """Strongest forward sub-synchronous line in the Hz spectrum."""
+        return self._spectral.subsync_hz
+
+    @property
+    def subsync_order(self) -> SpectralLine | None:
+        """Strongest forward sub-synchronous line in the order spectrum."""
+        return self._spectral.subsync_order
+
+    @property
+    def forward_peak_hz(self) -> SpectralLine | None:
+        return self._spectral.forward_peak_hz
+
+    @property
+    def reverse_peak_hz(self) -> SpectralLine | None:
+        return self._spectral.reverse_peak_hz
+
+    @property
+    def reverse_energy_fraction(self) -> float:
+        return self._spectral.reverse_energy_fraction
+
+    @property
+    def orbit(self) -> OrbitShape:
+        return self._spectral.orbit
+
+    @property
+    def noise_floor_um(self) -> float:
+        """Median bin of the Hz spectrum."""
+        return self._spectral.noise_floor_um
+
+    @property
+    def spectrum_hz(self) -> FullSpectrum:
+        return self._spectral.spectrum_hz
 
     @property
     def overall_pk_pk_um(self) -> float:
@@ -307,18 +383,27 @@ def _band(low: float, high: float) -> tuple[float, float]:
 
 def plane_spectra(x_time_um: np.ndarray, y_time_um: np.ndarray, sample_period_s: float,
                   tracked_x_um: np.ndarray, tracked_y_um: np.ndarray, tracked: OrderTracked,
-                  settings: FeatureSettings) -> list[tuple[FullSpectrum, FullSpectrum]]:
+                  settings: FeatureSettings, hz_rows: Collection[int] | None = None
+                  ) -> list[tuple[FullSpectrum, FullSpectrum | None]]:
     """(order, Hz) spectra of several planes (one row each, as `plane_features` takes one
-    plane), each domain in one FFT call for all planes."""
+    plane), each domain in one FFT call for all planes; the Hz spectra of the rows in
+    `hz_rows` only (every row if None), None for the others: `plane_features` then
+    computes theirs if their spectral features are read."""
     orders = full_spectra(tracked_x_um, tracked_y_um, 1.0 / tracked.samples_per_rev, ORDER)
-    hz = time_spectra(x_time_um, y_time_um, sample_period_s, settings.max_spectrum_points)
+    rows = list(range(x_time_um.shape[0])) if hz_rows is None else sorted(hz_rows)
+    hz: list[FullSpectrum | None] = [None] * len(orders)
+    if rows:
+        computed = time_spectra(x_time_um[rows], y_time_um[rows], sample_period_s,
+                                settings.max_spectrum_points)
+        for row, spectrum in zip(rows, computed):
+            hz[row] = spectrum
     return list(zip(orders, hz))
 
 
 def plane_features(station: str, x_time_um: np.ndarray, y_time_um: np.ndarray,
                    sample_period_s: float, tracked_x_um: np.ndarray, tracked_y_um: np.ndarray,
                    tracked: OrderTracked, settings: FeatureSettings,
-                   spectra: tuple[FullSpectrum, FullSpectrum] | None = None) -> PlaneFeatures:
+                   spectra: tuple[FullSpectrum, FullSpectrum | None] | None = None) -> PlaneFeatures:
     """Features of one plane from its time record and its order-tracked record.
 
     Args:
@@ -329,22 +414,41 @@ def plane_features(station: str, x_time_um: np.ndarray, y_time_um: np.ndarray,
         tracked: the order-tracking window (speed, S, W).
         settings: measurement settings.
         spectra: the plane's (order, Hz) spectra if already computed (`plane_spectra`
-            computes those of all planes at once), else they are computed here.
+            computes those of all planes at once; the Hz one may be None), else they are
+            computed here.
     """
-    s_per_rev = tracked.samples_per_rev
-    f1x = tracked.mean_speed_rpm / 60.0
     spec_o, spec_t = spectra or plane_spectra(x_time_um[None], y_time_um[None], sample_period_s,
                                               tracked_x_um[None], tracked_y_um[None], tracked,
                                               settings)[0]
     coefficients = spec_o.coefficients_at(_ORDERS_READ).tolist()
     harmonics = tuple(_harmonic(m, coefficients[2 * i], coefficients[2 * i + 1])
                       for i, m in enumerate(HARMONIC_ORDERS))
+    one, two = harmonics[0], harmonics[1]
+    (pk_x, dc_x), (pk_y, dc_y) = peak_to_peak_and_mean(x_time_um), peak_to_peak_and_mean(y_time_um)
+    if spec_t is None:      # read later, when the buffer holds other samples
+        x_time_um, y_time_um = x_time_um.copy(), y_time_um.copy()
+    record = _PlaneRecord(x_time_um, y_time_um, sample_period_s, tracked_x_um, tracked_y_um,
+                          tracked, settings, coefficients, spec_t)
+    return PlaneFeatures(
+        station=station, pk_pk_x_um=pk_x, pk_pk_y_um=pk_y, dc_x_um=dc_x, dc_y_um=dc_y,
+        harmonics=harmonics, reverse_forward_1x=_ratio(one.reverse_um, one.forward_um),
+        reverse_forward_2x=_ratio(two.reverse_um, two.forward_um), spectrum_order=spec_o,
+        _record=record)
+
+
+def _spectral_features(plane: PlaneFeatures, r: _PlaneRecord) -> _SpectralFeatures:
+    """Everything of a plane read off its spectra and orbit (see `PlaneFeatures`)."""
+    settings, spec_o = r.settings, plane.spectrum_order
+    spec_t = r.spectrum_hz or time_spectra(r.x_time_um[None], r.y_time_um[None],
+                                           r.sample_period_s, settings.max_spectrum_points)[0]
+    s_per_rev = r.tracked.samples_per_rev
+    f1x = r.tracked.mean_speed_rpm / 60.0
     near = spec_o.lines_near(_FRACTIONS, search_bins=1).tolist()
     first = 2 * len(HARMONIC_ORDERS)
-    fractional = [FractionalLine(order=m, forward_um=abs(coefficients[first + 2 * i]),
-                                 reverse_um=abs(coefficients[first + 2 * i + 1]),
-                                 peak_order=near[i][0], peak_um=near[i][1])
-                  for i, m in enumerate(FRACTIONAL_ORDERS)]
+    fractional = tuple(FractionalLine(order=m, forward_um=abs(r.coefficients[first + 2 * i]),
+                                      reverse_um=abs(r.coefficients[first + 2 * i + 1]),
+                                      peak_order=near[i][0], peak_um=near[i][1])
+                       for i, m in enumerate(FRACTIONAL_ORDERS))
     g = settings.guard_bins
     lo, hi = settings.subsync_band
     res_t, res_o = spec_t.resolution, spec_o.resolution
@@ -353,32 +457,25 @@ def plane_features(station: str, x_time_um: np.ndarray, y_time_um: np.ndarray,
                                    _band(g * res_t, top), _band(-top, -g * res_t)])).tolist()
     in_orders = spec_o.lines(np.array([_band(max(lo, g * res_o), min(hi, 1.0 - g * res_o))])).tolist()
     subsync_hz, forward_peak, reverse_peak = (_spectral_line(found, f1x, 1.0) for found in in_hz)
-    subsync_order = _spectral_line(in_orders[0], f1x, f1x)
-    one, two = harmonics[0], harmonics[1]
     # Energy of the lines only (bins ≥ line_snr × the order spectrum's noise floor): probe
     # noise is as much reverse as forward and would otherwise read as reverse whirl.
     reverse_fraction = spec_o.line_energy_fraction(g * res_o, settings.line_snr * spec_o.noise_floor_um())
-    flat, flat_dir = flattening(tracked_x_um, tracked_y_um)
+    flat, flat_dir = flattening(r.tracked_x_um, r.tracked_y_um)
     near_clearance = None
     if settings.rub_clearance_um is not None:
-        radius = np.hypot(x_time_um, y_time_um)
+        radius = np.hypot(r.x_time_um, r.y_time_um)
         near_clearance = float(np.mean(radius >= (1.0 - settings.near_clearance_margin) *
                                        settings.rub_clearance_um))
-    (pk_x, dc_x), (pk_y, dc_y) = peak_to_peak_and_mean(x_time_um), peak_to_peak_and_mean(y_time_um)
-    dots = keyphasor_dots(tracked_x_um[::s_per_rev], tracked_y_um[::s_per_rev], max(pk_x, pk_y),
-                          settings.dot_tolerance, settings.max_dot_positions)
-    return PlaneFeatures(
-        station=station, pk_pk_x_um=pk_x, pk_pk_y_um=pk_y,
-        dc_x_um=dc_x, dc_y_um=dc_y,
-        harmonics=harmonics, fractional=tuple(fractional),
-        subsync_hz=subsync_hz, subsync_order=subsync_order,
+    dots = keyphasor_dots(r.tracked_x_um[::s_per_rev], r.tracked_y_um[::s_per_rev],
+                          plane.overall_pk_pk_um, settings.dot_tolerance, settings.max_dot_positions)
+    return _SpectralFeatures(
+        fractional=fractional, subsync_hz=subsync_hz,
+        subsync_order=_spectral_line(in_orders[0], f1x, f1x),
         forward_peak_hz=forward_peak, reverse_peak_hz=reverse_peak,
-        reverse_forward_1x=_ratio(one.reverse_um, one.forward_um),
-        reverse_forward_2x=_ratio(two.reverse_um, two.forward_um),
         reverse_energy_fraction=float(reverse_fraction),
         orbit=OrbitShape(flattening=flat, flattening_direction_deg=flat_dir,
                          near_clearance_fraction=near_clearance, keyphasor_dots=dots),
-        noise_floor_um=spec_t.noise_floor_um(), spectrum_hz=spec_t, spectrum_order=spec_o)
+        noise_floor_um=spec_t.noise_floor_um(), spectrum_hz=spec_t)
 
 
 def _ratio(num: float, den: float) -> float:

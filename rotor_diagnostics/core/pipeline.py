@@ -13,13 +13,16 @@ a disk; the paper's unbalance is on disk 2. The *monitored* plane (spectrum, whi
 published spectrum) is therefore `disk_c` by default. Rub happens at the disks, so every
 disk (`rules.rub_stations`, default both) is checked for rub. Severity follows ISO 7919-3,
 which judges relative shaft vibration at the bearings: `severity_stations` defaults to both
-bearings. All four planes are analysed so each check can use any of them.
+bearings. All four planes are analysed so each check can use any of them; what a plane's
+spectra say beyond its levels and 1X vector is measured when first read
+(`features.PlaneFeatures`), so the planes no rule reads (the bearings, by default) cost
+little unless a reader asks (the learnt classifier and the feature table read every plane).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Mapping
+from typing import Any, Collection, Mapping
 
 import numpy as np
 
@@ -234,11 +237,13 @@ class DiagnosticsPipeline:
         self._window_s = tracked.duration_s
         x, y = seg[0::2], seg[1::2]
         tx, ty = tracked.signals_um[0::2], tracked.signals_um[1::2]
-        spectra = plane_spectra(x, y, dt, tx, ty, tracked, self._features) if ok else []
+        station = self._monitored_station(ok)
+        # the planes the rules read beyond levels and 1X; the others' Hz spectra wait for a reader
+        judged = [i for i, st in enumerate(ok) if st == station or st in s.rules.rub_stations]
+        spectra = plane_spectra(x, y, dt, tx, ty, tracked, self._features, judged) if ok else []
         planes = {st: plane_features(st, x[i], y[i], dt, tx[i], ty[i], tracked, self._features, spectrum)
                   for i, (st, spectrum) in enumerate(zip(ok, spectra))}
         speed = tracked.mean_speed_rpm
-        station = self._monitored_station(planes)
         monitored = planes.get(station)
         if monitored is not None:
             self._history.add(tracked.end_time_s, speed, monitored.subsync_hz, monitored.noise_floor_um)
@@ -267,13 +272,13 @@ class DiagnosticsPipeline:
         statuses.append(self._probe_status(health, ""))
         return Assessment(now, verdict.condition, statuses, spectrum, features, verdict, health)
 
-    def _monitored_station(self, planes: Mapping[str, Any]) -> str:
+    def _monitored_station(self, ok: Collection[str]) -> str:
         """The configured monitored plane, or while its probes are not OK the first analysed
-        plane that is: the other disk(s) first, then the bearings."""
+        plane that is (`ok`): the other disk(s) first, then the bearings."""
         wanted = self.settings.monitored_station
-        if wanted in planes:
+        if wanted in ok:
             return wanted
-        order = sorted(planes, key=lambda st: (not st.startswith("disk"), STATIONS.index(st)))
+        order = sorted(ok, key=lambda st: (not st.startswith("disk"), STATIONS.index(st)))
         return order[0] if order else wanted
 
     def _vector_steps(self, start_s: float, end_s: float, speed_rpm: float, per_rev_rpm: np.ndarray,

@@ -149,6 +149,32 @@ def test_same_stream_same_assessments():
     assert first[-1].condition == "oil_whirl"
 
 
+def _spectral(plane):
+    line = plane.subsync_hz
+    return (line, plane.noise_floor_um, plane.orbit, plane.fractional, plane.reverse_energy_fraction,
+            plane.spectrum_hz.coefficients.tobytes())
+
+
+def test_an_unjudged_planes_spectral_features_read_late_are_those_of_its_window():
+    """No rule reads bearing_a's lines (it is neither monitored nor a rub station): they
+    are measured when first read. Read after the whole stream, when the buffer holds other
+    samples of a run-up, they must be those read at once, and its 0.43X line that of its
+    window's speed."""
+    motions = dict(MOTIONS, bearing_a=PlaneMotion((ONE_X, Component(order=0.43, forward_um=20.0))))
+    blocks = list(rig(planes=motions, speed_points=((0.0, 3000.0), (20.0, 4200.0))).blocks(20.0))
+    pipeline, at_once = DiagnosticsPipeline(DiagnosticsSettings()), []
+    for b in blocks:
+        if (a := pipeline.process(b)) is not None and a.features is not None:
+            at_once.append(_spectral(a.features.planes["bearing_a"]))
+    late = [a for a in run_blocks(blocks)[1] if a.features is not None]
+    assert len(late) == len(at_once) > 30
+    for a, expected in list(zip(late, at_once))[:3]:
+        plane = a.features.planes["bearing_a"]
+        assert _spectral(plane) == expected
+        assert plane.subsync_hz.frequency_hz == pytest.approx(0.43 * a.features.speed_rpm / 60.0, rel=0.01)
+        assert plane.subsync_hz.amplitude_um == pytest.approx(20.0, rel=0.02)
+
+
 @pytest.mark.parametrize("field,value,pattern", [
     ("window_revolutions", 2, r"DiagnosticsSettings.window_revolutions = 2 is outside the allowed range \[4, 256\]"),
     ("samples_per_rev", 8.5, r"samples_per_rev = 8.5 is not an integer"),
