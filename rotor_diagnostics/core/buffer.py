@@ -125,7 +125,7 @@ class ProbeBuffer:
             return False
         t, d, k = parsed
         known = self.sample_period_s
-        increasing, last_pulse, jump_count, jump_s, last_jump, fingerprint = _scan(
+        increasing, last_pulse, jump_count, jump_s, last_jump, fingerprint, flagged = _scan(
             t, d, k, self.settings.probe_range_um, known if known is not None else math.nan,
             self._block_nans, self._block_out_of_range)
         jumps = (jump_count, jump_s, last_jump)
@@ -141,8 +141,9 @@ class ProbeBuffer:
         self._reject_streak = 0
         self._recent.append(key)
         self._counts["blocks_accepted"] += 1
-        self._nan_samples += self._block_nans
-        self._range_samples += self._block_out_of_range
+        if flagged:
+            self._nan_samples += self._block_nans
+            self._range_samples += self._block_out_of_range
         if last_pulse >= 0:
             self._last_pulse_time = float(t[last_pulse])
         if self._reference_time is None:
@@ -364,19 +365,26 @@ def _jumps(t: np.ndarray, limit: float, dt: float) -> tuple[int, float, int]:
 
 @njit(cache=True)
 def _scan(t: np.ndarray, d: np.ndarray, k: np.ndarray, range_um: float, dt: float,
-          nans: np.ndarray, out_of_range: np.ndarray) -> tuple[bool, int, int, float, int, int]:
+          nans: np.ndarray, out_of_range: np.ndarray) -> tuple[bool, int, int, float, int, int, int]:
     """Everything `push` reads off a block, in one compiled call: whether every time is
     finite and strictly increasing; each channel's NaN and out-of-range samples (into `nans`
     and `out_of_range`); the index of the last keyphasor sample (−1 if none); the time jumps
-    as `_jumps` (none while the period `dt` is not known, NaN); the samples' fingerprint."""
-    increasing = bool(np.isfinite(t[0]))
+    as `_jumps` (none while the period `dt` is not known, NaN); the samples' fingerprint;
+    and the number of NaN and out-of-range samples together (0 in a healthy block: `push`
+    then has nothing to add). The tests are counted, not branched on, so the passes
+    vectorise."""
+    increasing = np.isfinite(t[0])
     for i in range(1, t.shape[0]):
-        increasing = increasing and np.isfinite(t[i]) and t[i] > t[i - 1]
+        increasing &= np.isfinite(t[i]) & (t[i] > t[i - 1])
+    flagged = 0
     for c in range(d.shape[0]):
-        nans[c] = out_of_range[c] = 0
+        bad, out = 0, 0
         for i in range(d.shape[1]):
-            nans[c] += np.isnan(d[c, i])
-            out_of_range[c] += abs(d[c, i]) > range_um
+            v = d[c, i]
+            bad += np.int64(v != v)
+            out += np.int64(abs(v) > range_um)
+        nans[c], out_of_range[c] = bad, out
+        flagged += bad + out
     last_pulse = -1
     for i in range(k.shape[0] - 1, -1, -1):
         if k[i] > 0.5:
@@ -385,7 +393,7 @@ def _scan(t: np.ndarray, d: np.ndarray, k: np.ndarray, range_um: float, dt: floa
     jumps, missing_s, last_jump = _jumps(t, 1.5 * dt, dt) if dt == dt else (0, 0.0, -1)
     fingerprint = _fingerprint(np.ascontiguousarray(d).reshape(-1).view(np.uint64),
                                np.ascontiguousarray(k).view(np.uint64))
-    return increasing, last_pulse, jumps, missing_s, last_jump, fingerprint
+    return bool(increasing), last_pulse, jumps, missing_s, last_jump, fingerprint, flagged
 
 
 @njit(cache=True)
