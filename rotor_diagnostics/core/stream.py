@@ -80,7 +80,7 @@ def decode(label: str, sizes: tuple[int, ...], data: np.ndarray | bytes | memory
         raise LayoutError(f"channel label {label[:80]!r} is not {CHANNEL_LABEL!r}")
     if len(sizes) != 2:
         raise LayoutError(f"expected 2 layout dimensions (channels, samples), got {len(sizes)}")
-    n_channels, n_samples = (int(s) for s in sizes)
+    n_channels, n_samples = int(sizes[0]), int(sizes[1])
     if n_channels != len(CHANNELS):
         raise LayoutError(f"layout says {n_channels} channels, the label names {len(CHANNELS)}")
     if n_samples < 1:
@@ -102,4 +102,4 @@ def decode_message(msg) -> ProbeBlock:
     if not isinstance(data, np.ndarray):
         data = np.frombuffer(data, dtype=np.float64) if hasattr(data, "tobytes") or \
             isinstance(data, (bytes, memoryview)) else np.asarray(data, dtype=np.float64)
-    return decode(dims[0].label, tuple(d.size for d in dims), data)
+    return decode(dims[0].label, tuple([d.size for d in dims]), data)
