@@ -32,7 +32,7 @@ import numpy as np
 from rotor_diagnostics.core.numeric import peak_to_peak_and_mean
 from rotor_diagnostics.core.orbit import flattening, keyphasor_dots
 from rotor_diagnostics.core.order_tracking import OrderTracked
-from rotor_diagnostics.core.spectrum import ORDER, FullSpectrum, full_spectra, time_spectra
+from rotor_diagnostics.core.spectrum import ORDER, FullSpectrum, full_spectra, time_spectra, time_spectrum
 
 FRACTIONAL_ORDERS: tuple[float, ...] = (1.0 / 3.0, 0.5, 2.0 / 3.0, 1.5, 2.5)
 HARMONIC_ORDERS: tuple[int, ...] = (1, 2, 3)
@@ -174,8 +174,8 @@ class PlaneFeatures:
     (the lines, the fractional orders, the reverse energy, the orbit shape, the noise floor
     and the Hz spectrum) is measured when one of them is first read, all at once, and kept:
     the rules read them on the monitored and the rub planes only, so another plane costs
-    its levels and 1X vector alone, and a reader of every plane (the learnt classifier, the
-    feature table) gets the same numbers whenever it reads them.
+    its order spectrum, levels and harmonics alone, and a reader of every plane (the learnt
+    classifier, the feature table) gets the same numbers whenever it reads them.
     """
 
     station: str
@@ -439,8 +439,8 @@ def plane_features(station: str, x_time_um: np.ndarray, y_time_um: np.ndarray,
 def _spectral_features(plane: PlaneFeatures, r: _PlaneRecord) -> _SpectralFeatures:
     """Everything of a plane read off its spectra and orbit (see `PlaneFeatures`)."""
     settings, spec_o = r.settings, plane.spectrum_order
-    spec_t = r.spectrum_hz or time_spectra(r.x_time_um[None], r.y_time_um[None],
-                                           r.sample_period_s, settings.max_spectrum_points)[0]
+    spec_t = r.spectrum_hz if r.spectrum_hz is not None else \
+        time_spectrum(r.x_time_um, r.y_time_um, r.sample_period_s, settings.max_spectrum_points)
     s_per_rev = r.tracked.samples_per_rev
     f1x = r.tracked.mean_speed_rpm / 60.0
     near = spec_o.lines_near(_FRACTIONS, search_bins=1).tolist()
