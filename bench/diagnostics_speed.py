@@ -8,8 +8,10 @@ Run: .venv/bin/python bench/diagnostics_speed.py  (about a minute on two cores)
    (config/diagnostics.yaml defaults: W = 32, an assessment per 0.5 s), after a first
    pipeline has run the whole stream untimed (every code path's first call: numba caches
    load there, and the gap-drift check starts only after 4 s). Timed: decoding the
-   `Float64MultiArray` messages as the node does plus `process()`. One thread (BLAS/FFT
-   threads pinned to 1), so the figures are per core. Target: ≥ 200× real time per core.
+   `Float64MultiArray` messages as the node does plus `process()`, by `TIMED_RUNS` fresh
+   pipelines (the best and the median are printed: a run takes 0.1 s, so one run reads
+   whatever the host was doing in that tenth of a second). One thread (BLAS/FFT threads
+   pinned to 1), so the figures are per core. Target: ≥ 200× real time per core.
 2. **Latency.** The `diagnostics` console script runs as a subprocess on a private DDS domain
    (localhost only); this process publishes the blocks on `rotor/probes` with sensor-data QoS
    at real-time pace (and at 5×), and timestamps every publish and every `/diagnostics` and
@@ -48,6 +50,7 @@ BLOCK = 200                      # 20 ms at 10 kHz, as rig_sim publishes
 CHANNELS_TIMED = 8               # displacement channels
 SAMPLE_RATE_HZ = 10_000.0
 STREAM_S = 20.0                  # per throughput case
+TIMED_RUNS = 5                   # fresh pipelines timed over each case's stream
 CASES = [(1800.0, "1X, whirl growing"), (3000.0, "oil whirl"), (4200.0, "oil whip")]
 LATENCY_RPM = 4200.0
 LATENCY_RUNS = [(1.0, 20.0), (5.0, 20.0)]   # (real-time factor, stream seconds)
@@ -86,18 +89,21 @@ def throughput() -> list[tuple]:
         warm = DiagnosticsPipeline(settings)
         for m in messages:
             warm.process(decode_message(m))
-        pipeline = DiagnosticsPipeline(settings)
-        conditions = []
-        start, cpu_start = time.perf_counter(), time.thread_time()
-        for m in messages:
-            a = pipeline.process(decode_message(m))
-            if a is not None:
-                conditions.append(a.condition)
-        wall = time.perf_counter() - start
-        cpu = time.thread_time() - cpu_start
+        walls, cpus = [], []
+        for _ in range(TIMED_RUNS):
+            pipeline = DiagnosticsPipeline(settings)
+            conditions = []
+            start, cpu_start = time.perf_counter(), time.thread_time()
+            for m in messages:
+                a = pipeline.process(decode_message(m))
+                if a is not None:
+                    conditions.append(a.condition)
+            walls.append(time.perf_counter() - start)
+            cpus.append(time.thread_time() - cpu_start)
         stream = len(messages) * BLOCK / SAMPLE_RATE_HZ
+        wall, cpu = min(walls), min(cpus)
         rows.append((f"{rpm:.0f} r/min, {regime}", stream, wall, stream / wall, stream / cpu,
-                     stream / cpu * SAMPLE_RATE_HZ * CHANNELS_TIMED,
+                     stream / float(np.median(cpus)), stream / cpu * SAMPLE_RATE_HZ * CHANNELS_TIMED,
                      conditions[-1] if conditions else "-"))
     return rows
 
@@ -220,11 +226,13 @@ def main() -> None:
           f"W = 32, {STREAM_S:g} s of test_rig data per case)")
     print("(x real time: stream seconds per second of wall time, and per second of this "
           "thread's CPU time, which a busy machine inflates less; samples/s from CPU time)")
+    print(f"(best of {TIMED_RUNS} runs of a fresh pipeline over the stream, and the median of the "
+          "CPU figures: the host's noise reads in their spread)")
     print(f"{'case':<26} {'stream s':>9} {'wall s':>7} {'x (wall)':>9} {'x (CPU)':>8} "
-          f"{'samples/s':>10}  condition")
-    for case, stream, wall, factor, cpu_factor, rate, condition in throughput():
+          f"{'x (CPU, median)':>16} {'samples/s':>10}  condition")
+    for case, stream, wall, factor, cpu_factor, cpu_median, rate, condition in throughput():
         print(f"{case:<26} {stream:9.1f} {wall:7.3f} {factor:9.1f} {cpu_factor:8.1f} "
-              f"{rate:10.3g}  {condition}")
+              f"{cpu_median:16.1f} {rate:10.3g}  {condition}")
     print()
     print(f"Latency block publish -> message received (diagnostics node as a subprocess, "
           f"{LATENCY_RPM:.0f} r/min, an assessment per 0.5 s of stream)")
