@@ -242,3 +242,29 @@ def test_subsync_history_whirl_turning_into_whip_on_a_run_up_reads_fixed_once_lo
     assert before and min(before) == pytest.approx(1.0, abs=1e-6)
     locked = [s for n, s in slopes if n >= lock_rpm + 250.0]     # 2.5 s after the lock
     assert locked and max(abs(s) for s in locked) < 0.05
+
+
+def test_a_plane_given_no_hz_spectrum_measures_it_when_read_from_its_own_samples():
+    """`plane_spectra` leaves the Hz spectrum of a row it is not asked for to the plane:
+    read later, from a copy of its samples, it gives what the spectrum given at once gives,
+    even after the caller's arrays are overwritten (the pipeline's are its buffer)."""
+    from rotor_diagnostics.core.features import plane_spectra
+    motion = PlaneMotion((Component(order=1, forward_um=30.0), Component(order=0.43, forward_um=12.0)))
+    rig = SyntheticRig(planes={"disk_c": motion}, speed_points=((0.0, 3600.0),), noise_um=0.3)
+    rec = rig.record(0.8)
+    x, y = rec.station("disk_c")
+    tracked = order_track(rec.time_s, np.vstack([x, y]), pulse_times(rec.time_s, rec.keyphasor, DT), 128, 32)
+    tx, ty = tracked.pair(0)
+    settings = FeatureSettings()
+    (given,) = plane_spectra(x[None], y[None], DT, tx[None], ty[None], tracked, settings)
+    (deferred,) = plane_spectra(x[None], y[None], DT, tx[None], ty[None], tracked, settings, hz_rows=[])
+    assert deferred[1] is None and given[1] is not None
+    names = ("subsync_hz", "forward_peak_hz", "reverse_peak_hz", "noise_floor_um", "orbit", "fractional")
+    at_once = plane_features("disk_c", x, y, DT, tx, ty, tracked, settings, given)
+    expected = {name: getattr(at_once, name) for name in names}
+    later = plane_features("disk_c", x, y, DT, tx, ty, tracked, settings, deferred)
+    x[:], y[:] = 0.0, 0.0                   # the caller's samples move on before the read
+    for name in names:
+        assert getattr(later, name) == expected[name], name
+    assert later.subsync_hz.frequency_hz == pytest.approx(0.43 * 60.0, rel=0.01)
+    assert np.array_equal(later.spectrum_hz.coefficients, at_once.spectrum_hz.coefficients)
