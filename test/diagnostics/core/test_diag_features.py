@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from rotor_diagnostics.core.features import FeatureSettings, SpectralLine, plane_features
+from rotor_diagnostics.core.features import FeatureSettings, SpectralLine, plane_features, plane_spectra
 from rotor_diagnostics.core.subsync_history import SubsyncHistory
 from rotor_diagnostics.core.orbit import flattening, keyphasor_dots
 from rotor_diagnostics.core.keyphasor import pulse_times
@@ -248,7 +248,6 @@ def test_a_plane_given_no_hz_spectrum_measures_it_when_read_from_its_own_samples
     """`plane_spectra` leaves the Hz spectrum of a row it is not asked for to the plane:
     read later, from a copy of its samples, it gives what the spectrum given at once gives,
     even after the caller's arrays are overwritten (the pipeline's are its buffer)."""
-    from rotor_diagnostics.core.features import plane_spectra
     motion = PlaneMotion((Component(order=1, forward_um=30.0), Component(order=0.43, forward_um=12.0)))
     rig = SyntheticRig(planes={"disk_c": motion}, speed_points=((0.0, 3600.0),), noise_um=0.3)
     rec = rig.record(0.8)
