@@ -323,7 +323,14 @@ class ProbeBuffer:
 
 @njit(cache=True)
 def _hold_checks(x: np.ndarray, range_um: float) -> tuple[float, bool]:
-    """Fraction of NaN samples, and whether any sample is out of range (|x| > range_um).
+    """Fraction of NaN samples, and whether any sample is out of range (|x| > range_um)."""
+    nans, out = _bad_counts(x, range_um)
+    return nans / x.shape[0], out > 0
+
+
+@njit(cache=True)
+def _bad_counts(x: np.ndarray, range_um: float) -> tuple[int, int]:
+    """Numbers of NaN and of out-of-range (|x| > range_um) samples.
 
     Counted with an index loop and no early exit, which vectorises (numba's iteration over
     an array's values does not: 5× slower over the 10 000 samples of a hold)."""
@@ -331,7 +338,7 @@ def _hold_checks(x: np.ndarray, range_um: float) -> tuple[float, bool]:
     for i in range(x.shape[0]):
         nans += np.int64(x[i] != x[i])
         out += np.int64(abs(x[i]) > range_um)
-    return nans / x.shape[0], out > 0
+    return nans, out
 
 
 @njit(cache=True, fastmath={"reassoc", "contract"})
@@ -378,13 +385,8 @@ def _scan(t: np.ndarray, d: np.ndarray, k: np.ndarray, range_um: float, dt: floa
         increasing &= np.isfinite(t[i]) & (t[i] > t[i - 1])
     flagged = 0
     for c in range(d.shape[0]):
-        bad, out = 0, 0
-        for i in range(d.shape[1]):
-            v = d[c, i]
-            bad += np.int64(v != v)
-            out += np.int64(abs(v) > range_um)
-        nans[c], out_of_range[c] = bad, out
-        flagged += bad + out
+        nans[c], out_of_range[c] = _bad_counts(d[c], range_um)
+        flagged += nans[c] + out_of_range[c]
     last_pulse = -1
     for i in range(k.shape[0] - 1, -1, -1):
         if k[i] > 0.5:
