@@ -390,11 +390,14 @@ def plane_spectra(x_time_um: np.ndarray, y_time_um: np.ndarray, sample_period_s:
     `hz_rows` only (every row if None), None for the others: `plane_features` then
     computes theirs if their spectral features are read."""
     orders = full_spectra(tracked_x_um, tracked_y_um, 1.0 / tracked.samples_per_rev, ORDER)
-    rows = list(range(x_time_um.shape[0])) if hz_rows is None else sorted(hz_rows)
+    if hz_rows is None:
+        rows, x_rows, y_rows = list(range(x_time_um.shape[0])), x_time_um, y_time_um
+    else:
+        rows = sorted(hz_rows)
+        x_rows, y_rows = x_time_um[rows], y_time_um[rows]
     hz: list[FullSpectrum | None] = [None] * len(orders)
     if rows:
-        computed = time_spectra(x_time_um[rows], y_time_um[rows], sample_period_s,
-                                settings.max_spectrum_points)
+        computed = time_spectra(x_rows, y_rows, sample_period_s, settings.max_spectrum_points)
         for row, spectrum in zip(rows, computed):
             hz[row] = spectrum
     return list(zip(orders, hz))
