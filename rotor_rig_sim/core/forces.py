@@ -11,6 +11,8 @@ import math
 
 from numba import njit
 
+from rotor_rig_sim.core import elementary
+
 HALF_PI = 0.5 * math.pi
 
 
@@ -52,7 +54,7 @@ def _short_bearing_parts(x: float, y: float, cos_a: float, sin_a: float) -> tupl
     inv_q = inv_sqrt_q * inv_sqrt_q
     u = y * cos_a - x * sin_a
     t = u * inv_sqrt_q
-    a = HALF_PI + math.atan(t)
+    a = HALF_PI + elementary.atan(t)
     g = (2.0 * inv_sqrt_q) * a
     v = (2.0 + u * g) * inv_q
     s_term = s * inv * sqrt_q
@@ -100,28 +102,65 @@ def oil_film_force(
     x = pos_x * inv_c
     y = pos_y * inv_c
     ecc2 = x * x + y * y
-    xf = x
-    yf = y
-    extra_x = 0.0
-    extra_y = 0.0
+    scale = 1.0
+    push = 0.0
     if ecc2 > contact_ratio * contact_ratio:
-        ecc = math.sqrt(ecc2)
-        scale = contact_ratio / ecc
-        xf = x * scale
-        yf = y * scale
-        push = contact_stiffness * (ecc - contact_ratio) * clearance / ecc
-        extra_x = -push * x
-        extra_y = -push * y
+        scale, push = _contact_spring(math.sqrt(ecc2), contact_ratio, contact_stiffness, clearance)
+    xf = x * scale
+    yf = y * scale
     w_x = omega * xf - 2.0 * vel_y * inv_c
     w_y = omega * yf + 2.0 * vel_x * inv_c
     rho2 = w_x * w_x + w_y * w_y
     if rho2 == 0.0:
-        return extra_x, extra_y, math.sqrt(ecc2)
-    # f = ρ g: with 1/ρ = 1/sqrt(ρ²), ρ = ρ² · (1/ρ); one square root, one division.
+        return -push * x, -push * y, math.sqrt(ecc2)
+    fx, fy = _film_force(xf, yf, w_x, w_y, rho2, film_coefficient)
+    return fx - push * x, fy - push * y, math.sqrt(ecc2)
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def _contact_spring(ecc: float, contact_ratio: float, contact_stiffness: float,
+                    clearance: float) -> tuple[float, float]:
+    """Beyond the contact ratio: the scale that brings the journal back onto it along its ray,
+    and the contact spring's push per unit of nondimensional position (N)."""
+    return contact_ratio / ecc, contact_stiffness * (ecc - contact_ratio) * clearance / ecc
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def _film_force(xf: float, yf: float, w_x: float, w_y: float, rho2: float,
+                film_coefficient: float) -> tuple[float, float]:
+    """The film force σ ρ g at nondimensional position (xf, yf) and squeeze-corrected
+    velocity w, ρ² = |w|² > 0: with 1/ρ = 1/sqrt(ρ²), ρ = ρ² · (1/ρ); one square root,
+    one division."""
     inv_rho = 1.0 / math.sqrt(rho2)
     gx, gy = _short_bearing_scaled(xf, yf, w_x, w_y, inv_rho)
     scale_f = film_coefficient * rho2 * inv_rho
-    return scale_f * gx + extra_x, scale_f * gy + extra_y, math.sqrt(ecc2)
+    return scale_f * gx, scale_f * gy
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def oil_film_force_lane(pos_x: float, pos_y: float, vel_x: float, vel_y: float, omega: float,
+                        film_coefficient: float, clearance: float, contact_ratio: float,
+                        contact_stiffness: float) -> tuple[float, float]:
+    """`oil_film_force`'s (Fx, Fy) with selects for its branches, so that a loop over many
+    journals (the sweep's lanes) compiles to vector instructions; the same value to rounding."""
+    inv_c = 1.0 / clearance
+    x = pos_x * inv_c
+    y = pos_y * inv_c
+    ecc2 = x * x + y * y
+    contact = ecc2 > contact_ratio * contact_ratio
+    scale, push = _contact_spring(math.sqrt(ecc2), contact_ratio, contact_stiffness, clearance)
+    scale = scale if contact else 1.0
+    push = push if contact else 0.0
+    xf = x * scale
+    yf = y * scale
+    w_x = omega * xf - 2.0 * vel_y * inv_c
+    w_y = omega * yf + 2.0 * vel_x * inv_c
+    rho2 = w_x * w_x + w_y * w_y
+    pressure = rho2 > 0.0
+    fx, fy = _film_force(xf, yf, w_x if pressure else -1.0, w_y, rho2 if pressure else 1.0, film_coefficient)
+    fx = fx if pressure else 0.0
+    fy = fy if pressure else 0.0
+    return fx - push * x, fy - push * y
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
@@ -225,13 +264,37 @@ def rub_force(
     r = math.sqrt(pos_x * pos_x + pos_y * pos_y)
     if r <= clearance:
         return 0.0, 0.0
-    inv_r = 1.0 / r
+    nx, ny, normal, slip = _rub_contact(pos_x, pos_y, vel_x, vel_y, omega, r, 1.0 / r, clearance, stiffness,
+                                        disk_radius)
+    tangential = friction * normal * math.tanh(slip / SLIP_VELOCITY_M_S)
+    return -normal * nx + tangential * ny, -normal * ny - tangential * nx
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def _rub_contact(pos_x: float, pos_y: float, vel_x: float, vel_y: float, omega: float, r: float,
+                 inv_r: float, clearance: float, stiffness: float,
+                 disk_radius: float) -> tuple[float, float, float, float]:
+    """In contact (r > δ): the outward normal (nx, ny), the normal force (N) and the slip
+    velocity at the contact point (m/s) along the counter-clockwise tangent (−ny, nx)."""
     nx = pos_x * inv_r
     ny = pos_y * inv_r
-    normal = stiffness * (r - clearance)
-    # Counter-clockwise tangent t = (−ny, nx).
-    slip = omega * disk_radius - vel_x * ny + vel_y * nx
-    tangential = friction * normal * math.tanh(slip / SLIP_VELOCITY_M_S)
+    return nx, ny, stiffness * (r - clearance), omega * disk_radius - vel_x * ny + vel_y * nx
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def rub_force_lane(pos_x: float, pos_y: float, vel_x: float, vel_y: float, omega: float,
+                   clearance: float, stiffness: float, friction: float,
+                   disk_radius: float) -> tuple[float, float]:
+    """`rub_force` with selects for its branch, and the inline tanh (`elementary`), for
+    loops over many disks (the sweep's lanes); the same value to rounding (exactly the
+    same while the slip is beyond 0.19 m/s, where tanh rounds to ±1)."""
+    r = math.sqrt(pos_x * pos_x + pos_y * pos_y)
+    contact = r > clearance
+    inv_r = 1.0 / r
+    nx, ny, normal, slip = _rub_contact(pos_x, pos_y, vel_x, vel_y, omega, r, inv_r if contact else 0.0,
+                                        clearance, stiffness, disk_radius)
+    normal = normal if contact else 0.0
+    tangential = friction * normal * elementary.tanh(slip / SLIP_VELOCITY_M_S)
     return -normal * nx + tangential * ny, -normal * ny - tangential * nx
 
 

@@ -125,6 +125,13 @@ def speed_at(t: float, p: np.ndarray) -> tuple[float, float]:
     return w, -rate
 
 
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def rolling_support_force(j: int, x: float, y: float, vx: float, vy: float, p: np.ndarray) -> tuple[float, float]:
+    """Force (N) of rolling-element support j (0: A, 1: D): F = −k Z − c Ż per axis."""
+    return (-p[P_SUPPORT_K + 2 * j] * x - p[P_SUPPORT_C + 2 * j] * vx,
+            -p[P_SUPPORT_K + 2 * j + 1] * y - p[P_SUPPORT_C + 2 * j + 1] * vy)
+
+
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def station_force(i: int, x: float, y: float, vx: float, vy: float, omega: float,
                   p: np.ndarray) -> tuple[float, float]:
@@ -135,8 +142,7 @@ def station_force(i: int, x: float, y: float, vx: float, vy: float, omega: float
     if i == 0 or i == 3:
         j = i // 3
         if p[P_ROLLING + j] > 0.5:
-            return (-p[P_SUPPORT_K + 2 * j] * x - p[P_SUPPORT_C + 2 * j] * vx,
-                    -p[P_SUPPORT_K + 2 * j + 1] * y - p[P_SUPPORT_C + 2 * j + 1] * vy)
+            return rolling_support_force(j, x, y, vx, vy, p)
         fx, fy, _ = oil_film_force(x, y, vx, vy, omega, p[P_FILM], p[P_CLEARANCE],
                                    p[P_CONTACT_RATIO], p[P_CONTACT_K])
         return fx, fy
@@ -201,8 +207,8 @@ def _newton(s: np.ndarray, p: np.ndarray, omega: float, omega_dot: float, cos_t:
             fx0: float, fy0: float, fx1: float, fy1: float, fx2: float, fy2: float, fx3: float,
             fy3: float, ds: np.ndarray) -> None:
     """ds from the stations' state-dependent forces: plus the disks' unbalance at θ + φ
-    (one sine and cosine of θ for both disks, by the addition theorem), the shaft, the
-    station dampers, gravity and the constant external loads.
+    (one sine and cosine of θ for both disks, by the addition theorem), then
+    `shaft_accelerations`.
 
     Written straight-line: every input is read into locals before `ds` is written (the
     compiler cannot know that ds and s are different arrays, and would reload s after
@@ -213,20 +219,44 @@ def _newton(s: np.ndarray, p: np.ndarray, omega: float, omega_dot: float, cos_t:
     u0, u1, u2, u3 = s[8], s[9], s[10], s[11]
     v0, v1, v2, v3 = s[12], s[13], s[14], s[15]
     mb = p[P_MB_B]
-    if mb != 0.0:   # disks: unbalance (unbalance_force at θ + φ)
-        cp = p[P_PHASE_CS]
-        sp = p[P_PHASE_CS + 1]
-        ux, uy = unbalance_force_cs(mb, cos_t * cp - sin_t * sp, sin_t * cp + cos_t * sp, omega, omega_dot)
+    if mb != 0.0:   # disks: unbalance
+        ux, uy = disk_unbalance(0, mb, cos_t, sin_t, omega, omega_dot, p)
         fx1 += ux
         fy1 += uy
     mb = p[P_MB_C]
     if mb != 0.0:
-        cp = p[P_PHASE_CS + 2]
-        sp = p[P_PHASE_CS + 3]
-        ux, uy = unbalance_force_cs(mb, cos_t * cp - sin_t * sp, sin_t * cp + cos_t * sp, omega, omega_dot)
+        ux, uy = disk_unbalance(1, mb, cos_t, sin_t, omega, omega_dot, p)
         fx2 += ux
         fy2 += uy
-    # Newton's law per station: shaft, station damping, gravity, constant external load.
+    ax0, ax1, ax2, ax3, ay0, ay1, ay2, ay3 = shaft_accelerations(
+        p, x0, x1, x2, x3, y0, y1, y2, y3, u0, u1, u2, u3, v0, v1, v2, v3, fx0, fy0, fx1, fy1, fx2, fy2, fx3, fy3)
+    ds[0], ds[1], ds[2], ds[3] = u0, u1, u2, u3
+    ds[4], ds[5], ds[6], ds[7] = v0, v1, v2, v3
+    ds[8], ds[9], ds[10], ds[11] = ax0, ax1, ax2, ax3
+    ds[12], ds[13], ds[14], ds[15] = ay0, ay1, ay2, ay3
+    ds[THETA] = omega
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def disk_unbalance(j: int, mass_eccentricity: float, cos_t: float, sin_t: float, omega: float,
+                   omega_dot: float, p: np.ndarray) -> tuple[float, float]:
+    """Unbalance force (N) of disk j (0: B, 1: C) at θ + φ_j, from cos θ and sin θ by the
+    addition theorem (one sine and cosine of θ serve both disks)."""
+    cp = p[P_PHASE_CS + 2 * j]
+    sp = p[P_PHASE_CS + 2 * j + 1]
+    return unbalance_force_cs(mass_eccentricity, cos_t * cp - sin_t * sp, sin_t * cp + cos_t * sp, omega, omega_dot)
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def shaft_accelerations(p: np.ndarray, x0: float, x1: float, x2: float, x3: float, y0: float, y1: float,
+                        y2: float, y3: float, u0: float, u1: float, u2: float, u3: float, v0: float,
+                        v1: float, v2: float, v3: float, fx0: float, fy0: float, fx1: float, fy1: float,
+                        fx2: float, fy2: float, fx3: float, fy3: float) -> tuple:
+    """Newton's law per station, (ẍ_A..ẍ_D, ÿ_A..ÿ_D), given the stations' forces (the
+    disks' with their unbalance): plus the shaft, the station dampers, gravity and the
+    constant external loads. Positions x, y and velocities u = ẋ, v = ẏ as scalars, so the
+    sweep's lanes call it too.
+    """
     g = p[P_GRAVITY]
     k = P_K
     ax0 = (fx0 + p[P_LOAD] - p[P_DAMP] * u0
@@ -248,11 +278,7 @@ def _newton(s: np.ndarray, p: np.ndarray, omega: float, omega_dot: float, cos_t:
            - (p[k] * x0 + p[k + 1] * x1 + p[k + 2] * x2 + p[k + 3] * x3)) * p[P_INV_MASS + 3]
     ay3 = (fy3 + p[P_LOAD + 7] - p[P_DAMP + 3] * v3
            - (p[k] * y0 + p[k + 1] * y1 + p[k + 2] * y2 + p[k + 3] * y3)) * p[P_INV_MASS + 3] - g
-    ds[0], ds[1], ds[2], ds[3] = u0, u1, u2, u3
-    ds[4], ds[5], ds[6], ds[7] = v0, v1, v2, v3
-    ds[8], ds[9], ds[10], ds[11] = ax0, ax1, ax2, ax3
-    ds[12], ds[13], ds[14], ds[15] = ay0, ay1, ay2, ay3
-    ds[THETA] = omega
+    return ax0, ax1, ax2, ax3, ay0, ay1, ay2, ay3
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
