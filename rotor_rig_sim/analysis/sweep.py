@@ -4,9 +4,9 @@ Each point of a sweep is the rig at one constant speed (or one value of another 
 started from its static equilibrium, integrated with fixed-step RK4 at a whole number of
 steps per revolution (as in the paper), a transient discarded, then sampled once per
 revolution (the keyphasor's Poincaré section) and at a finer rate for spectra and orbits.
-Points run in parallel on all cores (numba `prange`); each point depends only on its own
-parameters, so results are bitwise identical whatever the thread count, the chunking or the
-executor: given one (`rotor_diagnostics.jobs.executor`, e.g. a Dask cluster), chunks run as
+Points run as vector lanes, in groups, on all cores (`lanes`); each point depends only on its
+own parameters, so results are bitwise identical whatever the thread count, the chunking or
+the executor: given one (`rotor_diagnostics.jobs.executor`, e.g. a Dask cluster), chunks run as
 its tasks and come back to this process, which alone writes the output directory.
 
 A sweep may run in chunks of points into an output directory: each chunk is saved as it
@@ -21,210 +21,25 @@ from __future__ import annotations
 
 import hashlib
 import json
-import math
 import time
 from collections.abc import Callable
 from dataclasses import fields, replace
 from concurrent.futures import Executor
 from pathlib import Path
 
-import numba
 import numpy as np
-from numba import njit, prange
 
 from rotor_diagnostics.jobs.executor import InlineExecutor, run_tasks
 from rotor_rig_sim.analysis.result import SweepError, SweepResult, atomic_write
 from rotor_rig_sim.core.config import RigConfig
-from rotor_rig_sim.core.integrator import rk4_step
 from rotor_rig_sim.core.linear import static_equilibrium
-from rotor_rig_sim.core.model import N_PARAMS, N_STATE, THETA, build_parameters, rhs_at, speed_at
+from rotor_rig_sim.analysis.lanes import run_points
+from rotor_rig_sim.core.model import N_PARAMS, N_STATE, build_parameters
 from rotor_rig_sim.core.simulator import LiveParameters
 
 __all__ = ["DEFAULT_CHUNK_POINTS", "SWEEPABLE", "SweepError", "SweepIncomplete", "SweepResult",
            "point_parameters", "run_sweep"]
 
-TWO_PI = 2.0 * math.pi
-
-
-MAX_REFINEMENT = 64
-
-
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
-def _revolution(state: np.ndarray, p: np.ndarray, t0: float, h: float, steps: int, every: int,
-                history: np.ndarray, row: int, record: bool, work: np.ndarray) -> bool:
-    """One revolution of `steps` RK4 steps from t0; False if the state left the finite range."""
-    for i in range(steps):
-        rk4_step(t0 + i * h, state, h, p, work[0], work[1], work[2], work[3], work[4])
-        if record and (i + 1) % every == 0:
-            history[row + (i + 1) // every - 1, :] = state[:8]
-    for i in range(N_STATE):
-        if not math.isfinite(state[i]):
-            return False
-    return True
-
-
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
-def _run_point(state: np.ndarray, p: np.ndarray, omega: float, n_transient: int, n_keep: int,
-               steps_per_rev: int, history_every: int, poincare: np.ndarray, history: np.ndarray) -> int:
-    """Integrate one sweep point; returns the largest step refinement any revolution needed.
-
-    A revolution whose fixed step proves unstable (a hard journal-to-shell or rub impact)
-    is redone from its start with 2, 4, … 64 times more steps, so no point ever holds NaN.
-    """
-    work = np.empty((5, N_STATE))
-    saved = np.empty(N_STATE)
-    period = TWO_PI / omega
-    samples_per_rev = steps_per_rev // history_every
-    worst = 1
-    for rev in range(n_transient + n_keep):
-        record = rev >= n_transient
-        row = (rev - n_transient) * samples_per_rev
-        saved[:] = state
-        refinement = 1
-        while True:
-            steps = steps_per_rev * refinement
-            ok = _revolution(state, p, rev * period, period / steps, steps, history_every * refinement,
-                             history, row, record, work)
-            if ok or refinement >= MAX_REFINEMENT:
-                break
-            state[:] = saved
-            refinement *= 2
-        worst = max(worst, refinement)
-        if record:
-            poincare[rev - n_transient, :] = state[:8]
-    return worst
-
-
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
-def _rk4_pair(ta: float, sa: np.ndarray, ha: float, pa: np.ndarray, tb: float, sb: np.ndarray, hb: float,
-              pb: np.ndarray, wa: np.ndarray, wb: np.ndarray) -> None:
-    """One RK4 step of each of two independent points, stage by stage.
-
-    Exactly the operations of `rk4_step` for each point (so each point's result is
-    bitwise that of a lone run); interleaved, the two dependency chains overlap in the
-    processor, which a lone RK4 chain (latency-bound: each stage waits for the last)
-    leaves idle. The middle stages share their time, so the speed is looked up once for
-    both, and at constant speed their shaft angle too: its cosine and sine are reused.
-    """
-    n = sa.shape[0]
-    ha6 = ha / 6.0
-    hb6 = hb / 6.0
-    omega_a, dot_a = speed_at(ta, pa)
-    omega_b, dot_b = speed_at(tb, pb)
-    rhs_at(sa, pa, omega_a, dot_a, math.cos(sa[THETA]), math.sin(sa[THETA]), wa[0])
-    rhs_at(sb, pb, omega_b, dot_b, math.cos(sb[THETA]), math.sin(sb[THETA]), wb[0])
-    for i in range(n):
-        wa[4, i] = sa[i] + 0.5 * ha * wa[0, i]
-        wb[4, i] = sb[i] + 0.5 * hb * wb[0, i]
-    omega_a, dot_a = speed_at(ta + 0.5 * ha, pa)
-    omega_b, dot_b = speed_at(tb + 0.5 * hb, pb)
-    theta_a, theta_b = wa[4, THETA], wb[4, THETA]
-    ca, sna = math.cos(theta_a), math.sin(theta_a)
-    cb, snb = math.cos(theta_b), math.sin(theta_b)
-    rhs_at(wa[4], pa, omega_a, dot_a, ca, sna, wa[1])
-    rhs_at(wb[4], pb, omega_b, dot_b, cb, snb, wb[1])
-    for i in range(n):
-        wa[4, i] = sa[i] + 0.5 * ha * wa[1, i]
-        wb[4, i] = sb[i] + 0.5 * hb * wb[1, i]
-    if wa[4, THETA] != theta_a:
-        ca, sna = math.cos(wa[4, THETA]), math.sin(wa[4, THETA])
-    if wb[4, THETA] != theta_b:
-        cb, snb = math.cos(wb[4, THETA]), math.sin(wb[4, THETA])
-    rhs_at(wa[4], pa, omega_a, dot_a, ca, sna, wa[2])
-    rhs_at(wb[4], pb, omega_b, dot_b, cb, snb, wb[2])
-    for i in range(n):
-        wa[4, i] = sa[i] + ha * wa[2, i]
-        wb[4, i] = sb[i] + hb * wb[2, i]
-    omega_a, dot_a = speed_at(ta + ha, pa)
-    omega_b, dot_b = speed_at(tb + hb, pb)
-    rhs_at(wa[4], pa, omega_a, dot_a, math.cos(wa[4, THETA]), math.sin(wa[4, THETA]), wa[3])
-    rhs_at(wb[4], pb, omega_b, dot_b, math.cos(wb[4, THETA]), math.sin(wb[4, THETA]), wb[3])
-    for i in range(n):
-        sa[i] += ha6 * (wa[0, i] + 2.0 * wa[1, i] + 2.0 * wa[2, i] + wa[3, i])
-        sb[i] += hb6 * (wb[0, i] + 2.0 * wb[1, i] + 2.0 * wb[2, i] + wb[3, i])
-
-
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
-def _finite(state: np.ndarray) -> bool:
-    for i in range(N_STATE):
-        if not math.isfinite(state[i]):
-            return False
-    return True
-
-
-@njit(cache=True, error_model="numpy", fastmath={"contract"})
-def _run_pair(sa: np.ndarray, pa: np.ndarray, oa: float, sb: np.ndarray, pb: np.ndarray, ob: float,
-              n_transient: int, n_keep: int, steps_per_rev: int, history_every: int,
-              poincare_a: np.ndarray, history_a: np.ndarray, poincare_b: np.ndarray,
-              history_b: np.ndarray) -> tuple[int, int]:
-    """`_run_point` for two points at once (see `_rk4_pair`); same results as one by one.
-
-    Revolutions run paired at the base step; a point whose revolution proves unstable is
-    redone from its start alone with 2, 4, … 64 times more steps, as in `_run_point`.
-    """
-    wa = np.empty((5, N_STATE))
-    wb = np.empty((5, N_STATE))
-    saved_a = np.empty(N_STATE)
-    saved_b = np.empty(N_STATE)
-    period_a = TWO_PI / oa
-    period_b = TWO_PI / ob
-    ha = period_a / steps_per_rev
-    hb = period_b / steps_per_rev
-    samples_per_rev = steps_per_rev // history_every
-    worst_a = 1
-    worst_b = 1
-    for rev in range(n_transient + n_keep):
-        record = rev >= n_transient
-        row = (rev - n_transient) * samples_per_rev
-        saved_a[:] = sa
-        saved_b[:] = sb
-        t0a = rev * period_a
-        t0b = rev * period_b
-        for i in range(steps_per_rev):
-            _rk4_pair(t0a + i * ha, sa, ha, pa, t0b + i * hb, sb, hb, pb, wa, wb)
-            if record and (i + 1) % history_every == 0:
-                history_a[row + (i + 1) // history_every - 1, :] = sa[:8]
-                history_b[row + (i + 1) // history_every - 1, :] = sb[:8]
-        for state, saved, p, period, history, which in ((sa, saved_a, pa, period_a, history_a, 0),
-                                                        (sb, saved_b, pb, period_b, history_b, 1)):
-            if _finite(state):
-                continue
-            refinement = 1
-            while True:
-                state[:] = saved
-                refinement *= 2
-                steps = steps_per_rev * refinement
-                ok = _revolution(state, p, rev * period, period / steps, steps, history_every * refinement,
-                                 history, row, record, wa)
-                if ok or refinement >= MAX_REFINEMENT:
-                    break
-            if which == 0:
-                worst_a = max(worst_a, refinement)
-            else:
-                worst_b = max(worst_b, refinement)
-        if record:
-            poincare_a[rev - n_transient, :] = sa[:8]
-            poincare_b[rev - n_transient, :] = sb[:8]
-    return worst_a, worst_b
-
-
-@njit(cache=True, parallel=True, error_model="numpy", fastmath={"contract"})
-def _run_points(states: np.ndarray, ps: np.ndarray, omegas: np.ndarray, n_transient: int, n_keep: int,
-                steps_per_rev: int, history_every: int, poincare: np.ndarray, history: np.ndarray,
-                refinement: np.ndarray) -> None:
-    """All points, two at a time per thread (`_run_pair`); an odd last point alone."""
-    n = omegas.shape[0]
-    for pair in prange((n + 1) // 2):
-        a = 2 * pair
-        if a + 1 < n:
-            ra, rb = _run_pair(states[a], ps[a], omegas[a], states[a + 1], ps[a + 1], omegas[a + 1],
-                               n_transient, n_keep, steps_per_rev, history_every,
-                               poincare[a], history[a], poincare[a + 1], history[a + 1])
-            refinement[a] = ra
-            refinement[a + 1] = rb
-        else:
-            refinement[a] = _run_point(states[a], ps[a], omegas[a], n_transient, n_keep, steps_per_rev,
-                                       history_every, poincare[a], history[a])
 
 
 # --- running -----------------------------------------------------------------------------
@@ -240,7 +55,7 @@ class SweepIncomplete(RuntimeError):
 
 
 SWEEPABLE = ("disk1_eccentricity", "disk2_eccentricity", "stator_stiffness", "rub_clearance", "rub_friction")
-DEFAULT_CHUNK_POINTS = 16
+DEFAULT_CHUNK_POINTS = 64     # two groups of lanes, one per core
 ProgressCallback = Callable[[int, int], None]
 
 
@@ -382,15 +197,9 @@ def compute_chunk(states: np.ndarray, ps: np.ndarray, omegas: np.ndarray, settin
 
 def _run_chunk(states: np.ndarray, ps: np.ndarray, omegas: np.ndarray, settings: dict, poincare: np.ndarray,
                history: np.ndarray, refinement: np.ndarray) -> None:
-    """Integrate the points of one chunk in parallel, handing points to threads one by one."""
-    previous = numba.get_parallel_chunksize()
-    numba.set_parallel_chunksize(1)     # points differ in cost (refined revolutions): dynamic
-    try:
-        _run_points(states, np.ascontiguousarray(ps), np.ascontiguousarray(omegas), settings["n_transient"],
-                    settings["n_keep"], settings["steps_per_rev"],
-                    settings["steps_per_rev"] // settings["samples_per_rev"], poincare, history, refinement)
-    finally:
-        numba.set_parallel_chunksize(previous)
+    """Integrate the points of one chunk in parallel, as vector lanes (`lanes`)."""
+    run_points(states, ps, settings["n_transient"], settings["n_keep"], settings["steps_per_rev"],
+               settings["steps_per_rev"] // settings["samples_per_rev"], poincare, history, refinement)
 
 
 def _fingerprint(parameter: str, values: np.ndarray, ps: np.ndarray, states: np.ndarray, settings: dict,
