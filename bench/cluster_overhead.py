@@ -2,9 +2,10 @@
 
 Run: .venv/bin/python bench/cluster_overhead.py   (target: the cluster ≤ 10 % slower)
 
-Local: the sweep in this process, numba threads on both cores, chunks of 16 points (as
-`bifurcation` runs it). Cluster: a `dask scheduler` and two `dask worker` processes on
-127.0.0.1 (one thread each, numba one thread each), the same chunks as tasks through
+Local: the sweep in this process, numba threads on both cores, chunks of
+DEFAULT_CHUNK_POINTS (64) points, two groups of lanes each (as `bifurcation` runs it).
+Cluster: a `dask scheduler` and two `dask worker` processes on 127.0.0.1 (one thread each,
+numba one thread each), the same chunks as tasks through
 `rotor_diagnostics.jobs.executor`. Both use the same two cores, so the ratio is the
 overhead of the distribution itself (task shipping, results back, the workers' own numba
 compile is excluded by a warm-up). Order local, cluster, local: a busy machine shows as a
@@ -26,7 +27,7 @@ import numpy as np
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), ".."))
 
 from rotor_diagnostics.jobs.executor import open_executor  # noqa: E402
-from rotor_rig_sim.analysis.sweep import run_sweep  # noqa: E402
+from rotor_rig_sim.analysis.sweep import DEFAULT_CHUNK_POINTS, run_sweep  # noqa: E402
 from rotor_rig_sim.core.config import load_config  # noqa: E402
 from rotor_rig_sim.core.simulator import LiveParameters  # noqa: E402
 
@@ -40,7 +41,7 @@ def sweep(values: np.ndarray, executor=None, **kw):
     config = load_config("paper_rig_handtuned.yaml")
     return run_sweep(config, LiveParameters.from_config(config), "omega_rad_s", values,
                      n_transient=kw.get("transient", TRANSIENT), n_keep=kw.get("keep", KEEP),
-                     steps_per_rev=STEPS, chunk_points=16, executor=executor)
+                     steps_per_rev=STEPS, chunk_points=DEFAULT_CHUNK_POINTS, executor=executor)
 
 
 def start_cluster() -> tuple[str, list[subprocess.Popen]]:

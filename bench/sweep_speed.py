@@ -7,9 +7,10 @@ The sweep is the paper's: paper_rig, 100 → 1600 rad/s, 300 points, 300 revolut
 evaluations. Both thread counts run in this process (numba.set_num_threads), 2 first, then
 1, then 2 again, so a machine busy with other work shows as a spread between the two 2-core
 figures; the process's CPU time is printed beside each wall time (CPU ≈ threads × wall when
-the cores were ours alone). The cost of one right-hand side alone is timed too (CPU time):
-it says how much of the sweep is the model itself (model.rhs) and how much the sweep
-around it.
+the cores were ours alone). The cost of one right-hand side is timed too (CPU time), for a
+point in a group of lanes (lanes.lane_rhs, what the sweep runs) and for model.rhs alone
+(what a lone trajectory runs): the first says how much of the sweep is the model itself,
+the ratio what the lanes gain.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from rotor_rig_sim.core.config import load_config  # noqa: E402
 from rotor_rig_sim.core.linear import static_equilibrium  # noqa: E402
 from rotor_rig_sim.core.model import N_STATE, rhs  # noqa: E402
 from rotor_rig_sim.core.simulator import LiveParameters  # noqa: E402
+from rotor_rig_sim.analysis.lanes import GROUP_LANES, lane_parameters, lane_rhs  # noqa: E402
 from rotor_rig_sim.analysis.sweep import point_parameters, run_sweep  # noqa: E402
 
 POINTS = 300
@@ -46,21 +48,46 @@ def _rhs_loop(state: np.ndarray, p: np.ndarray, n: int) -> float:
     return total
 
 
-def rhs_cost_ns(config, live) -> float:
-    """Nanoseconds per model.rhs call at a whirling state of the paper rig (one thread)."""
-    omega = 900.0
-    p = point_parameters(config, live, omega)
-    state = np.zeros(N_STATE)
-    state[:8] = static_equilibrium(config, omega, p)
-    state[8:16] = 1e-3
-    _rhs_loop(state.copy(), p, 10)
-    n = 2_000_000
+@njit(cache=True)
+def _lane_rhs_loop(s: np.ndarray, lane_p: np.ndarray, p: np.ndarray, n: int) -> float:
+    ds = np.empty_like(s)
+    forces = np.empty_like(s)
+    cos_t = np.cos(s[16])
+    sin_t = np.sin(s[16])
+    total = 0.0
+    for i in range(n):
+        s[16, 0] = 1e-3 * i
+        lane_rhs(s, lane_p, p, cos_t, sin_t, forces, ds)
+        total += ds[9, 0]
+    return total
+
+
+def _best_cpu_s(run, repeats: int = 3) -> float:
     best = np.inf
-    for _ in range(3):
+    for _ in range(repeats):
         start = time.process_time()
-        _rhs_loop(state.copy(), p, n)
+        run()
         best = min(best, time.process_time() - start)
-    return best / n * 1e9
+    return best
+
+
+def rhs_cost_ns(config, live) -> tuple[float, float]:
+    """Nanoseconds per right-hand side at whirling states of the paper rig (one thread):
+    (per point in a group of GROUP_LANES lanes, model.rhs alone)."""
+    omegas = np.linspace(800.0, 1000.0, GROUP_LANES)
+    ps = np.array([point_parameters(config, live, w) for w in omegas])
+    states = np.zeros((GROUP_LANES, N_STATE))
+    for k, (w, p) in enumerate(zip(omegas, ps)):
+        states[k, :8] = static_equilibrium(config, w, p)
+        states[k, 8:16] = 1e-3
+    lane_p, shared = lane_parameters(ps)
+    s = np.ascontiguousarray(states.T)
+    _lane_rhs_loop(s.copy(), lane_p, shared, 10)
+    _rhs_loop(states[0].copy(), ps[0], 10)
+    n = 2_000_000
+    lanes = _best_cpu_s(lambda: _lane_rhs_loop(s.copy(), lane_p, shared, n // GROUP_LANES)) / n * 1e9
+    alone = _best_cpu_s(lambda: _rhs_loop(states[0].copy(), ps[0], n)) / n * 1e9
+    return lanes, alone
 
 
 def timed_sweep(config, live, values: np.ndarray, threads: int) -> tuple[float, float]:
@@ -89,10 +116,11 @@ def main() -> None:
         print(f"  {n} thread{'s' if n > 1 else ' '}: {elapsed:6.1f} s wall, {cpu:6.1f} s CPU", flush=True)
     evaluations = POINTS * (TRANSIENT + KEEP) * STEPS * 4
     one = times[1][0]
-    per_rhs = rhs_cost_ns(config, live)
+    per_lane, per_rhs = rhs_cost_ns(config, live)
     sweep_per_rhs = cpus[1][0] / evaluations * 1e9
     print(f"\n1 core: {one:.1f} s; {sweep_per_rhs:.0f} ns CPU per right-hand side inside the sweep, "
-          f"{per_rhs:.0f} ns for model.rhs alone ({100 * per_rhs / sweep_per_rhs:.0f} % of the sweep)")
+          f"{per_lane:.0f} ns for lanes.lane_rhs alone ({100 * per_lane / sweep_per_rhs:.0f} % of the sweep); "
+          f"model.rhs alone {per_rhs:.0f} ns ({per_rhs / per_lane:.2f}x the lanes)")
     if 2 in times:
         two = min(times[2])
         print(f"2 cores: {two:.1f} s (runs: {', '.join(f'{t:.1f}' for t in times[2])}), "
