@@ -175,7 +175,7 @@ def _finite(state: np.ndarray) -> bool:
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"})
-def run_group(states: np.ndarray, lane_p: np.ndarray, p: np.ndarray, first: int, points: int,
+def _run_group(states: np.ndarray, lane_p: np.ndarray, p: np.ndarray, first: int, points: int,
               n_transient: int, n_keep: int, steps_per_rev: int, history_every: int,
               poincare: np.ndarray, history: np.ndarray, refinement: np.ndarray) -> None:
     """Integrate points first … first + points − 1 of `states` (points × N_STATE, from their
@@ -229,12 +229,12 @@ def run_group(states: np.ndarray, lane_p: np.ndarray, p: np.ndarray, first: int,
 def _run_groups(states: np.ndarray, lane_ps: np.ndarray, shared: np.ndarray, widths: np.ndarray,
                 n_transient: int, n_keep: int, steps_per_rev: int, history_every: int,
                 poincare: np.ndarray, history: np.ndarray, refinement: np.ndarray) -> None:
-    """Every group of GROUP_LANES points (`run_group`), the groups in parallel."""
+    """Every group of GROUP_LANES points (`_run_group`), the groups in parallel."""
     n = states.shape[0]
     for g in prange(widths.shape[0]):
         first = g * GROUP_LANES
         lane_p = np.ascontiguousarray(lane_ps[g, :, :widths[g]])
-        run_group(states, lane_p, shared[g], first, min(GROUP_LANES, n - first), n_transient, n_keep,
+        _run_group(states, lane_p, shared[g], first, min(GROUP_LANES, n - first), n_transient, n_keep,
                   steps_per_rev, history_every, poincare, history, refinement)
 
 
