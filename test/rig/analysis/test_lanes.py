@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from rotor_rig_sim.analysis.lanes import LaneError, lane_parameters, lane_rhs
-from rotor_rig_sim.analysis.sweep import point_parameters, run_sweep
+from rotor_rig_sim.analysis.sweep import SWEEPABLE, point_parameters, run_sweep
 from rotor_rig_sim.core.config import load_config
 from rotor_rig_sim.core.forces import oil_film_force, oil_film_force_lane, rub_force, rub_force_lane
 from rotor_rig_sim.core.integrator import rk4_step
@@ -127,3 +127,15 @@ def test_points_that_differ_outside_the_per_lane_parameters_or_ramp_are_refused(
     ramp[1, P_OMEGA_START] = 0.0
     with pytest.raises(LaneError, match="constant speed"):
         lane_parameters(ramp)
+
+
+@pytest.mark.parametrize("parameter", SWEEPABLE)
+def test_every_sweepable_parameter_varies_only_per_lane_slots(parameter):
+    """A sweep over any sweepable parameter groups into lanes: its points differ only where
+    the lanes hold their own values (a new sweepable parameter elsewhere fails here)."""
+    config = load_config("paper_rig_handtuned.yaml")
+    live = LiveParameters.from_config(config)
+    base = getattr(live, parameter)
+    values = np.array([0.5, 1.5]) * (base if base and math.isfinite(base) else 1e-4)
+    result = run_sweep(config, live, parameter, values, omega_rad_s=1200.0, n_transient=1, n_keep=2)
+    assert not np.array_equal(result.history_m[0], result.history_m[1])
