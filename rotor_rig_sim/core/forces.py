@@ -310,10 +310,8 @@ def rub_force_jacobian(
     if r <= clearance:
         return 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     inv_r = 1.0 / r
-    nx = pos_x * inv_r
-    ny = pos_y * inv_r
-    normal = stiffness * (r - clearance)
-    slip = omega * disk_radius - vel_x * ny + vel_y * nx
+    nx, ny, normal, slip = _rub_contact(pos_x, pos_y, vel_x, vel_y, omega, r, inv_r, clearance, stiffness,
+                                        disk_radius)
     th = math.tanh(slip / SLIP_VELOCITY_M_S)
     tangential = friction * normal * th
     # ∂n/∂(X, Y) = (I − n nᵀ)/r; ∂slip/∂(X, Y) = (ny, −nx)·(v·n)/r; ∂slip/∂(Ẋ, Ẏ) = (−ny, nx)
