@@ -43,54 +43,119 @@ RD_T2, RD_T3, RD_T4 = 0.386, 0.21, 0.63           # stage times c_i (stages 5 an
 RD_D1, RD_D2, RD_D3, RD_D4 = 0.25, -0.1043, 0.1035, -0.0362   # d_i (0 for stages 5 and 6)
 
 
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def _inverse(m: tuple) -> tuple:
+    """Inverse of the 2×2 matrix m = (m00, m01, m10, m11)."""
+    inv_det = 1.0 / (m[0] * m[3] - m[1] * m[2])
+    return m[3] * inv_det, -m[1] * inv_det, -m[2] * inv_det, m[0] * inv_det
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def _product(a: tuple, b: tuple) -> tuple:
+    """The 2×2 matrix product a·b."""
+    return (a[0] * b[0] + a[1] * b[2], a[0] * b[1] + a[1] * b[3],
+            a[2] * b[0] + a[3] * b[2], a[2] * b[1] + a[3] * b[3])
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def _less(c: tuple, a: tuple, b: tuple) -> tuple:
+    """c − a·b for 2×2 matrices."""
+    return (c[0] - (a[0] * b[0] + a[1] * b[2]), c[1] - (a[0] * b[1] + a[1] * b[3]),
+            c[2] - (a[2] * b[0] + a[3] * b[2]), c[3] - (a[2] * b[1] + a[3] * b[3]))
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def _minus(a: tuple, b: tuple) -> tuple:
+    """a − b for 2×2 matrices."""
+    return a[0] - b[0], a[1] - b[1], a[2] - b[2], a[3] - b[3]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def _scaled(k: float, a: tuple) -> tuple:
+    return k * a[0], k * a[1], k * a[2], k * a[3]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def _diagonal_block(local: np.ndarray, p: np.ndarray, hg: float, i: int) -> tuple:
+    """Station i's diagonal block of S: (1 + hγ c/m + (hγ)² K_ii/m) I − hγ·Dv_i − (hγ)²·Dp_i."""
+    inv_m = p[P_INV_MASS + i]
+    hg2 = hg * hg
+    diagonal = 1.0 + hg * p[P_DAMP + i] * inv_m + hg2 * p[P_K + 5 * i] * inv_m
+    return (diagonal - hg * local[i, 4] - hg2 * local[i, 0], -hg * local[i, 5] - hg2 * local[i, 1],
+            -hg * local[i, 6] - hg2 * local[i, 2], diagonal - hg * local[i, 7] - hg2 * local[i, 3])
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def _store(lu: np.ndarray, i: int, j: int, m: tuple) -> None:
+    lu[2 * i, 2 * j], lu[2 * i, 2 * j + 1], lu[2 * i + 1, 2 * j], lu[2 * i + 1, 2 * j + 1] = m
+
+
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def _factor(local: np.ndarray, p: np.ndarray, hg: float, lu: np.ndarray) -> None:
-    """Block LU of the velocity Schur complement S = I − hγ·Dv − (hγ)²·Dp, in place in lu.
+    """Block LU of the velocity Schur complement S = I − hγ·Dv − (hγ)²·Dp, into lu.
 
     Dp, Dv are ∂(accelerations)/∂(positions, velocities): the shaft's −K/m and the dampers'
     −c/m plus each station's own 2×2 force derivatives (`rhs_jacobian`). Ordered by
     station, S is a 4×4 array of 2×2 blocks (lu[2i + a, 2j + b]); off the diagonal only the
-    shaft couples stations. Eliminated without pivoting: S is the identity plus the step's
+    shaft couples stations, so those blocks are multiples of the identity, σ_ij I with
+    σ_ij = (hγ)² K_ij/m_i. Eliminated without pivoting: S is the identity plus the step's
     small part, block-diagonally dominant (K is a chain of springs, the film and the stator
     add damping and stiffness to their own block), and a step whose solve fails to be
     finite is retried shorter, where S tends to I. The diagonal blocks are stored
     inverted, the eliminated lower blocks as multipliers.
+
+    Written straight-line in locals (one chain of four 2×2 inversions): through the lu
+    array the compiler would reload every block after each store, not knowing that lu,
+    local and p are different arrays.
     """
     hg2 = hg * hg
-    for i in range(4):
-        inv_m = p[P_INV_MASS + i]
-        for j in range(4):
-            coupling = hg2 * p[P_K + 4 * i + j] * inv_m
-            lu[2 * i, 2 * j] = coupling
-            lu[2 * i, 2 * j + 1] = 0.0
-            lu[2 * i + 1, 2 * j] = 0.0
-            lu[2 * i + 1, 2 * j + 1] = coupling
-        damping = 1.0 + hg * p[P_DAMP + i] * inv_m
-        for a in range(2):
-            for b in range(2):
-                lu[2 * i + a, 2 * i + b] -= hg * local[i, 4 + 2 * a + b] + hg2 * local[i, 2 * a + b]
-            lu[2 * i + a, 2 * i + a] += damping
-    for k in range(4):
-        r, c = 2 * k, 2 * k
-        a, b, cc, d = lu[r, c], lu[r, c + 1], lu[r + 1, c], lu[r + 1, c + 1]
-        inv_det = 1.0 / (a * d - b * cc)
-        lu[r, c], lu[r, c + 1] = d * inv_det, -b * inv_det
-        lu[r + 1, c], lu[r + 1, c + 1] = -cc * inv_det, a * inv_det
-        for i in range(k + 1, 4):
-            ri = 2 * i
-            # multiplier L = S_ik · S_kk⁻¹
-            l00 = lu[ri, c] * lu[r, c] + lu[ri, c + 1] * lu[r + 1, c]
-            l01 = lu[ri, c] * lu[r, c + 1] + lu[ri, c + 1] * lu[r + 1, c + 1]
-            l10 = lu[ri + 1, c] * lu[r, c] + lu[ri + 1, c + 1] * lu[r + 1, c]
-            l11 = lu[ri + 1, c] * lu[r, c + 1] + lu[ri + 1, c + 1] * lu[r + 1, c + 1]
-            lu[ri, c], lu[ri, c + 1], lu[ri + 1, c], lu[ri + 1, c + 1] = l00, l01, l10, l11
-            for j in range(k + 1, 4):
-                cj = 2 * j
-                u00, u01, u10, u11 = lu[r, cj], lu[r, cj + 1], lu[r + 1, cj], lu[r + 1, cj + 1]
-                lu[ri, cj] -= l00 * u00 + l01 * u10
-                lu[ri, cj + 1] -= l00 * u01 + l01 * u11
-                lu[ri + 1, cj] -= l10 * u00 + l11 * u10
-                lu[ri + 1, cj + 1] -= l10 * u01 + l11 * u11
+    sigma = (hg2 * p[P_INV_MASS]) * p[P_K + 1], (hg2 * p[P_INV_MASS]) * p[P_K + 2], (hg2 * p[P_INV_MASS]) * p[P_K + 3]
+    s10, s20, s30 = (hg2 * p[P_INV_MASS + 1]) * p[P_K + 4], (hg2 * p[P_INV_MASS + 2]) * p[P_K + 8], \
+        (hg2 * p[P_INV_MASS + 3]) * p[P_K + 12]
+    s12, s13 = (hg2 * p[P_INV_MASS + 1]) * p[P_K + 6], (hg2 * p[P_INV_MASS + 1]) * p[P_K + 7]
+    s21, s23 = (hg2 * p[P_INV_MASS + 2]) * p[P_K + 9], (hg2 * p[P_INV_MASS + 2]) * p[P_K + 11]
+    s31, s32 = (hg2 * p[P_INV_MASS + 3]) * p[P_K + 13], (hg2 * p[P_INV_MASS + 3]) * p[P_K + 14]
+    s01, s02, s03 = sigma
+    # station 0: its row is U (σ_0j I), its column the multipliers σ_i0 · S_00⁻¹
+    inv0 = _inverse(_diagonal_block(local, p, hg, 0))
+    # the rest, less L_i0 U_0j = σ_i0 σ_0j S_00⁻¹
+    b11 = _minus(_diagonal_block(local, p, hg, 1), _scaled(s10 * s01, inv0))
+    b22 = _minus(_diagonal_block(local, p, hg, 2), _scaled(s20 * s02, inv0))
+    b33 = _minus(_diagonal_block(local, p, hg, 3), _scaled(s30 * s03, inv0))
+    b12 = _minus((s12, 0.0, 0.0, s12), _scaled(s10 * s02, inv0))
+    b13 = _minus((s13, 0.0, 0.0, s13), _scaled(s10 * s03, inv0))
+    b21 = _minus((s21, 0.0, 0.0, s21), _scaled(s20 * s01, inv0))
+    b23 = _minus((s23, 0.0, 0.0, s23), _scaled(s20 * s03, inv0))
+    b31 = _minus((s31, 0.0, 0.0, s31), _scaled(s30 * s01, inv0))
+    b32 = _minus((s32, 0.0, 0.0, s32), _scaled(s30 * s02, inv0))
+    # station 1
+    inv1 = _inverse(b11)
+    l21 = _product(b21, inv1)
+    l31 = _product(b31, inv1)
+    c22 = _less(b22, l21, b12)
+    c23 = _less(b23, l21, b13)
+    c32 = _less(b32, l31, b12)
+    c33 = _less(b33, l31, b13)
+    # stations 2 and 3
+    inv2 = _inverse(c22)
+    l32 = _product(c32, inv2)
+    inv3 = _inverse(_less(c33, l32, c23))
+    _store(lu, 0, 0, inv0)
+    _store(lu, 0, 1, (s01, 0.0, 0.0, s01))
+    _store(lu, 0, 2, (s02, 0.0, 0.0, s02))
+    _store(lu, 0, 3, (s03, 0.0, 0.0, s03))
+    _store(lu, 1, 0, _scaled(s10, inv0))
+    _store(lu, 2, 0, _scaled(s20, inv0))
+    _store(lu, 3, 0, _scaled(s30, inv0))
+    _store(lu, 1, 1, inv1)
+    _store(lu, 1, 2, b12)
+    _store(lu, 1, 3, b13)
+    _store(lu, 2, 1, l21)
+    _store(lu, 3, 1, l31)
+    _store(lu, 2, 2, inv2)
+    _store(lu, 2, 3, c23)
+    _store(lu, 3, 2, l32)
+    _store(lu, 3, 3, inv3)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
