@@ -15,7 +15,7 @@ import math
 import numpy as np
 from numba import njit
 
-from rotor_rig_sim.core.integrator import (PI_BETA, STAT_STEPS, _error_norm, _hermite_samples, _next_step,
+from rotor_rig_sim.core.integrator import (STAT_STEPS, _error_norm, _hermite_samples, _next_step,
                                            _retry_step, _sample_at_step, _step_stands)
 from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, THETA, rhs, rhs_near, speed_at
 
@@ -23,7 +23,13 @@ from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, THETA, rhs, rhs_near,
 # b − b̂ with b̂ = (7/24, 1/4, 1/3, 1/8), the 4th stage being f at the new point (FSAL).
 BS_B1, BS_B2, BS_B3 = 2.0 / 9.0, 1.0 / 3.0, 4.0 / 9.0
 BS_E1, BS_E2, BS_E3, BS_E4 = -5.0 / 72.0, 1.0 / 12.0, 1.0 / 9.0, -1.0 / 8.0
-BS_ALPHA = 1.0 / 3.0 - 0.75 * PI_BETA   # PI control for a local error of order 3
+# PI control for a local error of order 3. BS3 runs where steps are bound by stability, and
+# there the error oscillates from step to step: a stronger integral term than DP5's (β = 0.10,
+# not 0.06) damps it. Measured: rejections 16 % -> 6 % of steps in paper_rig_handtuned's whip
+# at 1400 rad/s (4.7 % fewer right-hand sides, 1.06x), 23 % -> 19 % in test_rig's 1X at
+# 1500 r/min; at 0.14 the whip rejects almost no step but takes 6 % more in all.
+BS_BETA = 0.10
+BS_ALPHA = 1.0 / 3.0 - 0.75 * BS_BETA
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
@@ -81,7 +87,7 @@ def integrate_samples_bs3(state: np.ndarray, t0: float, sample_dt: float, n_samp
             k1[i] = k4[i]
         stats[STAT_STEPS] += 1
         taken += 1
-        h, error_old = _next_step(h, error, error_old, rejected, BS_ALPHA)   # PI control, as in DP5
+        h, error_old = _next_step(h, error, error_old, rejected, BS_ALPHA, BS_BETA)
         if max_steps >= 0 and taken >= max_steps and t < t_end - 1e-15:
             return -1.0
     return h

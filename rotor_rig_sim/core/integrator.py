@@ -119,14 +119,14 @@ def _retry_step(h: float, error: float, finite: bool, alpha: float) -> float:
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
-def _pi_factor(error: float, error_old: float, rejected: bool, alpha: float) -> float:
+def _pi_factor(error: float, error_old: float, rejected: bool, alpha: float, beta: float) -> float:
     """Growth of the next step after an accepted one (PI control: err^(−α) · err_old^β).
 
     Where the step is limited by stability (a stiff mode at the edge of the explicit
     method's region), the error oscillates from step to step; the integral term damps that,
     and about a third of all steps were rejections without it. No growth after a rejection.
     """
-    factor = min(5.0, max(0.2, 0.9 * error ** -alpha * error_old ** PI_BETA))
+    factor = min(5.0, max(0.2, 0.9 * error ** -alpha * error_old ** beta))
     return min(factor, 1.0) if rejected else factor
 
 
@@ -144,10 +144,10 @@ def _step_stands(error: float, h: float, finite: bool, stats: np.ndarray) -> boo
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def _next_step(h: float, error: float, error_old: float, rejected: bool,
-               alpha: float) -> tuple[float, float]:
+               alpha: float, beta: float) -> tuple[float, float]:
     """After an accepted step: the next step size (PI control) and the error to remember."""
     error = max(error, 1e-4)
-    return h * _pi_factor(error, error_old, rejected, alpha), error
+    return h * _pi_factor(error, error_old, rejected, alpha, beta), error
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
@@ -235,7 +235,7 @@ def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples:
             k1[i] = k7[i]
         stats[STAT_STEPS] += 1
         taken += 1
-        h, error_old = _next_step(h, error, error_old, rejected, PI_ALPHA)
+        h, error_old = _next_step(h, error, error_old, rejected, PI_ALPHA, PI_BETA)
         if max_steps >= 0 and taken >= max_steps and t < t_end - 1e-15:
             return -1.0
     return h

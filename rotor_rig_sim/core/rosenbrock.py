@@ -353,7 +353,7 @@ def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_sa
             f0[i] = f1[i]
         stats[STAT_STEPS] += 1
         taken += 1
-        h, error_old = _next_step(h, error, error_old, rejected, RD_ALPHA)
+        h, error_old = _next_step(h, error, error_old, rejected, RD_ALPHA, PI_BETA)
         if max_steps >= 0 and taken >= max_steps and t < t_end - 1e-15:
             return -1.0
     return h
