@@ -70,8 +70,8 @@ learnt: venv
 paper: venv
 	$(RUN) $(VENV)/bin/python -m rotor_rig_sim.tools.paper
 
-# Identify paper_rig's unknown parameters against the paper's statements (issue 9): about an
-# hour on two cores; resumable (out/identify/state.json). IDENTIFY_ARGS: e.g. --budget 0.5.
+# Identify paper_rig's unknown parameters against the paper's statements (issue 9): about
+# half an hour on two cores; resumable (out/identify/state.json). IDENTIFY_ARGS: e.g. --budget 0.5.
 IDENTIFY_ARGS ?=
 identify: venv
 	$(RUN) $(VENV)/bin/python -m rotor_rig_sim.tools.identify $(IDENTIFY_ARGS)
