@@ -72,7 +72,14 @@ def _minus(a: tuple, b: tuple) -> tuple:
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def _scaled(k: float, a: tuple) -> tuple:
+    """k·a for a 2×2 matrix a."""
     return k * a[0], k * a[1], k * a[2], k * a[3]
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def _coupling(p: np.ndarray, hg2: float, i: int, j: int) -> float:
+    """σ_ij = (hγ)² K_ij/m_i: S's off-diagonal block (i, j) is σ_ij I."""
+    return hg2 * p[P_INV_MASS + i] * p[P_K + 4 * i + j]
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
@@ -87,6 +94,7 @@ def _diagonal_block(local: np.ndarray, p: np.ndarray, hg: float, i: int) -> tupl
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def _store(lu: np.ndarray, i: int, j: int, m: tuple) -> None:
+    """Write the 2×2 matrix m into block (i, j) of lu."""
     lu[2 * i, 2 * j], lu[2 * i, 2 * j + 1], lu[2 * i + 1, 2 * j], lu[2 * i + 1, 2 * j + 1] = m
 
 
@@ -109,13 +117,10 @@ def _factor(local: np.ndarray, p: np.ndarray, hg: float, lu: np.ndarray) -> None
     local and p are different arrays.
     """
     hg2 = hg * hg
-    sigma = (hg2 * p[P_INV_MASS]) * p[P_K + 1], (hg2 * p[P_INV_MASS]) * p[P_K + 2], (hg2 * p[P_INV_MASS]) * p[P_K + 3]
-    s10, s20, s30 = (hg2 * p[P_INV_MASS + 1]) * p[P_K + 4], (hg2 * p[P_INV_MASS + 2]) * p[P_K + 8], \
-        (hg2 * p[P_INV_MASS + 3]) * p[P_K + 12]
-    s12, s13 = (hg2 * p[P_INV_MASS + 1]) * p[P_K + 6], (hg2 * p[P_INV_MASS + 1]) * p[P_K + 7]
-    s21, s23 = (hg2 * p[P_INV_MASS + 2]) * p[P_K + 9], (hg2 * p[P_INV_MASS + 2]) * p[P_K + 11]
-    s31, s32 = (hg2 * p[P_INV_MASS + 3]) * p[P_K + 13], (hg2 * p[P_INV_MASS + 3]) * p[P_K + 14]
-    s01, s02, s03 = sigma
+    s01, s02, s03 = _coupling(p, hg2, 0, 1), _coupling(p, hg2, 0, 2), _coupling(p, hg2, 0, 3)
+    s10, s12, s13 = _coupling(p, hg2, 1, 0), _coupling(p, hg2, 1, 2), _coupling(p, hg2, 1, 3)
+    s20, s21, s23 = _coupling(p, hg2, 2, 0), _coupling(p, hg2, 2, 1), _coupling(p, hg2, 2, 3)
+    s30, s31, s32 = _coupling(p, hg2, 3, 0), _coupling(p, hg2, 3, 1), _coupling(p, hg2, 3, 2)
     # station 0: its row is U (σ_0j I), its column the multipliers σ_i0 · S_00⁻¹
     inv0 = _inverse(_diagonal_block(local, p, hg, 0))
     # the rest, less L_i0 U_0j = σ_i0 σ_0j S_00⁻¹
