@@ -338,12 +338,8 @@ def rhs_jacobian(t: float, s: np.ndarray, p: np.ndarray, ds: np.ndarray, local: 
     for i in (0, 3):
         local[i, 8] = 0.0
         local[i, 9] = 0.0
-    for i in (1, 2):
-        cp = p[P_PHASE_CS + 2 * (i - 1)]
-        sp = p[P_PHASE_CS + 2 * (i - 1) + 1]
-        c = cos_t * cp - sin_t * sp
-        sn = sin_t * cp + cos_t * sp
-        ux, uy = unbalance_force_cs(p[P_MB_B + i - 1], -sn, c, omega, omega_dot)
+    for i in (1, 2):   # ∂/∂θ of the unbalance: its force a quarter turn ahead (cos, sin of θ + π/2)
+        ux, uy = disk_unbalance(i - 1, p[P_MB_B + i - 1], -sin_t, cos_t, omega, omega_dot, p)
         local[i, 8] = ux * p[P_INV_MASS + i]
         local[i, 9] = uy * p[P_INV_MASS + i]
     _newton(s, p, omega, omega_dot, cos_t, sin_t, fx0, fy0, fx1, fy1, fx2, fy2, fx3, fy3, ds)
