@@ -60,8 +60,7 @@ def _product(a: tuple, b: tuple) -> tuple:
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def _less(c: tuple, a: tuple, b: tuple) -> tuple:
     """c − a·b for 2×2 matrices."""
-    return (c[0] - (a[0] * b[0] + a[1] * b[2]), c[1] - (a[0] * b[1] + a[1] * b[3]),
-            c[2] - (a[2] * b[0] + a[3] * b[2]), c[3] - (a[2] * b[1] + a[3] * b[3]))
+    return _minus(c, _product(a, b))
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
