@@ -49,18 +49,25 @@ def _poly10(c: tuple, z: float) -> float:
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def atan(t: float) -> float:
-    """Arctangent of t (rad), reduced to |r| ≤ tan(π/8) by atan a = π/2 − atan(1/a) and
-    atan a = π/4 + atan((a − 1)/(a + 1))."""
-    a = abs(t)
-    big = a > TAN_3PI_8
-    mid = a > TAN_PI_8
-    numerator = -1.0 if big else (a - 1.0 if mid else a)
-    denominator = a if big else (a + 1.0 if mid else 1.0)
+    """Arctangent of t (rad)."""
+    return atan_ratio(t, 1.0)
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def atan_ratio(n: float, d: float) -> float:
+    """Arctangent of n/d (rad) for d > 0, reduced to |r| ≤ tan(π/8) by atan a = π/2 − atan(1/a)
+    and atan a = π/4 + atan((a − 1)/(a + 1)) with a = |n|/d, in one division: a caller with
+    n/d as a ratio saves the division that would form it (the oil film's longest chain)."""
+    a = abs(n)
+    big = a > TAN_3PI_8 * d
+    mid = a > TAN_PI_8 * d
+    numerator = -d if big else (a - d if mid else a)
+    denominator = a if big else (a + d if mid else d)
     base = 0.5 * math.pi if big else (0.25 * math.pi if mid else 0.0)
     low = HALF_PI_LOW if big else (0.5 * HALF_PI_LOW if mid else 0.0)
     r = numerator / denominator
     z = r * r
-    return math.copysign(base + (r + (r * z * _poly10(ATAN_COEFFICIENTS, z) + low)), t)
+    return math.copysign(base + (r + (r * z * _poly10(ATAN_COEFFICIENTS, z) + low)), n)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)

@@ -16,51 +16,49 @@ from rotor_rig_sim.core import elementary
 HALF_PI = 0.5 * math.pi
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
-def short_bearing_force_nd(x: float, y: float, u_x: float, u_y: float) -> tuple[float, float]:
-    """Nondimensional short-bearing (Capone) oil-film force on the journal, without ρ.
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def _short_bearing_parts(x: float, y: float, w_x: float, w_y: float, rho2: float,
+                         coefficient: float) -> tuple:
+    """The short-bearing (Capone) film force σ·ρ·g(x, y, α) with σ = `coefficient`, at the
+    journal's position (x, y) over C (x² + y² < 1) and squeeze-corrected velocity w, ρ² = |w|²
+    > 0, cos α = −w_x/ρ, sin α = −w_y/ρ (model.md); and the intermediates its derivative
+    needs: ρ, 1/ρ, cos α, sin α, 1/sqrt(q), 1/q, s, u, t = u/sqrt(q), a = π/2 + atan t, g, v,
+    s/(1 − s²) with g = 2a/sqrt(q), v = (2 + u g)/q.
 
-    Args:
-        x, y: journal position over radial clearance C, x² + y² < 1.
-        u_x, u_y: the two "squeeze-corrected" coordinates of model.md,
-            u_x = x − 2y', u_y = y + 2x' (any positive common scale factor is allowed:
-            only their direction enters here); not both zero.
-
-    Returns:
-        (gx, gy) with f = ρ · g, where ρ = |(u_x, u_y)| in nondimensional units.
+    Most of the right-hand side's cost, and on its longest dependent chain, so written for a
+    short one. The two square roots run side by side; then the arctangent's division (of the
+    ratio ρu/(ρ sqrt q), `elementary.atan_ratio`) beside the one division that gives 1/ρ,
+    1/sqrt(q) and 1/(1 − s²), as 1/(ρ sqrt(q) (ρ² − (ρs)²)); and the force is linear in the
+    arctangent, F = A + B·atan t, with A and B formed while it is computed. Within 2.5× the
+    rounding error of the direct form (3.4e-13 relative at ε = 0.95).
     """
-    return _short_bearing_scaled(x, y, u_x, u_y, 1.0 / math.sqrt(u_x * u_x + u_y * u_y))
-
-
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
-def _short_bearing_scaled(x: float, y: float, u_x: float, u_y: float, inv_rho: float) -> tuple[float, float]:
-    """`short_bearing_force_nd` given 1/ρ."""
-    parts = _short_bearing_parts(x, y, -u_x * inv_rho, -u_y * inv_rho)
-    return parts[0], parts[1]
-
-
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
-def _short_bearing_parts(x: float, y: float, cos_a: float, sin_a: float) -> tuple:
-    """(gx, gy) of `short_bearing_force_nd` at α (cos α = −u_x/ρ, sin α = −u_y/ρ: no
-    trigonometry), and the intermediates its derivative needs: 1/sqrt(q), 1/q, s, u,
-    t = u/sqrt(q), a = π/2 + atan t, g, v, s/(1 − s²). Written for few divisions (one, one
-    square root, one arctangent), since it is most of the right-hand side's cost."""
-    q = 1.0 - x * x - y * y
-    sqrt_q = math.sqrt(q)
-    s = x * cos_a + y * sin_a
-    # One division for 1/sqrt(q), 1/q and 1/(1 − s²) together.
-    inv = 1.0 / (sqrt_q * (1.0 - s * s))
-    inv_sqrt_q = inv * (1.0 - s * s)
+    rho = math.sqrt(rho2)
+    sqrt_q = math.sqrt(1.0 - x * x - y * y)
+    rho_s = -(x * w_x + y * w_y)
+    rho_u = x * w_y - y * w_x
+    rho_sqrt_q = rho * sqrt_q
+    rho2_one_s2 = rho2 - rho_s * rho_s          # ρ² (1 − s²)
+    inv = 1.0 / (rho_sqrt_q * rho2_one_s2)
+    atan_t = elementary.atan_ratio(rho_u, rho_sqrt_q)
+    inv_rho = inv * sqrt_q * rho2_one_s2
+    inv_sqrt_q = inv * rho * rho2_one_s2
     inv_q = inv_sqrt_q * inv_sqrt_q
-    u = y * cos_a - x * sin_a
-    t = u * inv_sqrt_q
-    a = HALF_PI + elementary.atan(t)
+    cos_a = -w_x * inv_rho
+    sin_a = -w_y * inv_rho
+    u = rho_u * inv_rho
+    s_term = rho_s * rho2 * sqrt_q * inv
+    # g = 2a/sqrt(q): gx = −(3x v − sin α g − 2 cos α s_term)/q = A_x + B_x a, likewise gy
+    scale = coefficient * rho
+    slope = -2.0 * scale * inv_q * inv_sqrt_q
+    b_x = slope * (3.0 * x * u * inv_q - sin_a)
+    b_y = slope * (3.0 * y * u * inv_q + cos_a)
+    a_x = -2.0 * scale * inv_q * (3.0 * x * inv_q - cos_a * s_term) + b_x * HALF_PI
+    a_y = -2.0 * scale * inv_q * (3.0 * y * inv_q - sin_a * s_term) + b_y * HALF_PI
+    a = HALF_PI + atan_t
     g = (2.0 * inv_sqrt_q) * a
     v = (2.0 + u * g) * inv_q
-    s_term = s * inv * sqrt_q
-    gx = -(3.0 * x * v - sin_a * g - 2.0 * cos_a * s_term) * inv_q
-    gy = -(3.0 * y * v + cos_a * g - 2.0 * sin_a * s_term) * inv_q
-    return gx, gy, inv_sqrt_q, inv_q, s, u, t, a, g, v, s_term
+    return (a_x + b_x * atan_t, a_y + b_y * atan_t, rho, inv_rho, cos_a, sin_a, inv_sqrt_q, inv_q,
+            rho_s * inv_rho, u, u * inv_sqrt_q, a, g, v, s_term)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
@@ -68,11 +66,11 @@ def short_bearing_force_nd_full(x: float, y: float, xp: float, yp: float) -> tup
     """Nondimensional oil-film force (fx, fy) of model.md, with x' = dx/dτ, τ = ωt."""
     u_x = x - 2.0 * yp
     u_y = y + 2.0 * xp
-    rho = math.sqrt(u_x * u_x + u_y * u_y)
-    if rho == 0.0:   # journal at the centre and at rest: no film pressure
+    rho2 = u_x * u_x + u_y * u_y
+    if rho2 == 0.0:   # journal at the centre and at rest: no film pressure
         return 0.0, 0.0
-    gx, gy = short_bearing_force_nd(x, y, u_x, u_y)
-    return rho * gx, rho * gy
+    parts = _short_bearing_parts(x, y, u_x, u_y, rho2, 1.0)
+    return parts[0], parts[1]
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
@@ -129,12 +127,9 @@ def _contact_spring(ecc: float, contact_ratio: float, contact_stiffness: float,
 def _film_force(xf: float, yf: float, w_x: float, w_y: float, rho2: float,
                 film_coefficient: float) -> tuple[float, float]:
     """The film force σ ρ g at nondimensional position (xf, yf) and squeeze-corrected
-    velocity w, ρ² = |w|² > 0: with 1/ρ = 1/sqrt(ρ²), ρ = ρ² · (1/ρ); one square root,
-    one division."""
-    inv_rho = 1.0 / math.sqrt(rho2)
-    gx, gy = _short_bearing_scaled(xf, yf, w_x, w_y, inv_rho)
-    scale_f = film_coefficient * rho2 * inv_rho
-    return scale_f * gx, scale_f * gy
+    velocity w, ρ² = |w|² > 0."""
+    parts = _short_bearing_parts(xf, yf, w_x, w_y, rho2, film_coefficient)
+    return parts[0], parts[1]
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
@@ -168,7 +163,7 @@ def _short_bearing_directional(x: float, y: float, ca: float, sa: float, dx: flo
                                dc: float, ds: float, inv_sq: float, inv_q: float, s: float,
                                u: float, t: float, a: float, g: float, v: float,
                                s_term: float) -> tuple[float, float]:
-    """Derivative of `_short_bearing_scaled`'s (gx, gy) along (dx, dy, d cos α, d sin α),
+    """Derivative of `_short_bearing_parts`' (gx, gy) along (dx, dy, d cos α, d sin α),
     given its intermediate values (forward-mode differentiation, written out)."""
     dq = -2.0 * (x * dx + y * dy)
     d_inv_sq = -0.5 * inv_sq * inv_q * dq
@@ -211,12 +206,8 @@ def oil_film_force_jacobian(
     rho2 = w_x * w_x + w_y * w_y
     if x * x + y * y > contact_ratio * contact_ratio or rho2 == 0.0:
         return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    inv_rho = 1.0 / math.sqrt(rho2)
-    rho = rho2 * inv_rho
-    ca = -w_x * inv_rho
-    sa = -w_y * inv_rho
-    gx, gy, inv_sq, inv_q, s, u, t, a, g, v, s_term = _short_bearing_parts(x, y, ca, sa)
-    scale_f = film_coefficient * rho2 * inv_rho
+    fx, fy, rho, inv_rho, ca, sa, inv_sq, inv_q, s, u, t, a, g, v, s_term = _short_bearing_parts(
+        x, y, w_x, w_y, rho2, film_coefficient)
     gx_x, gy_x = _short_bearing_directional(x, y, ca, sa, 1.0, 0.0, 0.0, 0.0, inv_sq, inv_q, s, u, t, a, g, v, s_term)
     gx_y, gy_y = _short_bearing_directional(x, y, ca, sa, 0.0, 1.0, 0.0, 0.0, inv_sq, inv_q, s, u, t, a, g, v, s_term)
     # d(cos α, sin α)/d w_x and / d w_y, with (cos α, sin α) = −w/ρ
@@ -226,16 +217,17 @@ def oil_film_force_jacobian(
                                               inv_sq, inv_q, s, u, t, a, g, v, s_term)
     gx_wy, gy_wy = _short_bearing_directional(x, y, ca, sa, 0.0, 0.0, cross, -w_x * w_x * inv_rho3,
                                               inv_sq, inv_q, s, u, t, a, g, v, s_term)
-    # Φ = ρ g: ∂Φ/∂w = (w/ρ) g + ρ ∂g/∂w
-    fx_wx = film_coefficient * (w_x * inv_rho * gx + rho * gx_wx)
-    fy_wx = film_coefficient * (w_x * inv_rho * gy + rho * gy_wx)
-    fx_wy = film_coefficient * (w_y * inv_rho * gx + rho * gx_wy)
-    fy_wy = film_coefficient * (w_y * inv_rho * gy + rho * gy_wy)
+    # F = σ ρ g: ∂F/∂w = (w/ρ²) F + σ ρ ∂g/∂w
+    inv_rho2 = inv_rho * inv_rho
+    fx_wx = w_x * inv_rho2 * fx + film_coefficient * rho * gx_wx
+    fy_wx = w_x * inv_rho2 * fy + film_coefficient * rho * gy_wx
+    fx_wy = w_y * inv_rho2 * fx + film_coefficient * rho * gx_wy
+    fy_wy = w_y * inv_rho2 * fy + film_coefficient * rho * gy_wy
     fx_x = film_coefficient * rho * gx_x
     fy_x = film_coefficient * rho * gy_x
     fx_y = film_coefficient * rho * gx_y
     fy_y = film_coefficient * rho * gy_y
-    return (True, scale_f * gx, scale_f * gy,
+    return (True, fx, fy,
             (fx_x + omega * fx_wx) * inv_c, (fx_y + omega * fx_wy) * inv_c,
             (fy_x + omega * fy_wx) * inv_c, (fy_y + omega * fy_wy) * inv_c,
             2.0 * fx_wy * inv_c, -2.0 * fx_wx * inv_c,

@@ -67,7 +67,8 @@ def test_the_lane_force_laws_are_the_scalar_ones():
         fx, fy, _ = oil_film_force(x, y, vx, vy, omega, film, clearance, ratio, contact_k)
         lx, ly = oil_film_force_lane(x, y, vx, vy, omega, film, clearance, ratio, contact_k)
         scale = max(abs(fx), abs(fy), 1e-300)
-        assert abs(lx - fx) <= 1e-14 * scale and abs(ly - fy) <= 1e-14 * scale
+        # the film's own rounding reaches 3e-13 of it at the contact ratio (test_sim_forces)
+        assert abs(lx - fx) <= 1e-12 * scale and abs(ly - fy) <= 1e-12 * scale
         delta = 0.8 * clearance
         for slip_scale in (1.0, 1e-4):       # sliding, and near rolling without slip
             args = (x, y, vx, vy, slip_scale * omega, delta, 5e6, 0.1, 0.04)
