@@ -22,8 +22,8 @@ def _short_bearing_parts(x: float, y: float, w_x: float, w_y: float, rho2: float
     """The short-bearing (Capone) film force σ·ρ·g(x, y, α) with σ = `coefficient`, at the
     journal's position (x, y) over C (x² + y² < 1) and squeeze-corrected velocity w, ρ² = |w|²
     > 0, cos α = −w_x/ρ, sin α = −w_y/ρ (model.md); and the intermediates its derivative
-    needs: ρ, 1/ρ, cos α, sin α, 1/sqrt(q), 1/q, s, u, t = u/sqrt(q), a = π/2 + atan t, g, v,
-    s/(1 − s²) with g = 2a/sqrt(q), v = (2 + u g)/q.
+    needs: ρ, 1/ρ, cos α, sin α, 1/sqrt(q), 1/q, s, u, a = π/2 + atan(u/sqrt(q)), g, v,
+    s/(1 − s²), 1/(1 − s²) with g = 2a/sqrt(q), v = (2 + u g)/q.
 
     Most of the right-hand side's cost, and on its longest dependent chain, so written for a
     short one. The two square roots run side by side; then the arctangent's division (of the
@@ -58,7 +58,7 @@ def _short_bearing_parts(x: float, y: float, w_x: float, w_y: float, rho2: float
     g = (2.0 * inv_sqrt_q) * a
     v = (2.0 + u * g) * inv_q
     return (a_x + b_x * atan_t, a_y + b_y * atan_t, rho, inv_rho, cos_a, sin_a, inv_sqrt_q, inv_q,
-            rho_s * inv_rho, u, u * inv_sqrt_q, a, g, v, s_term)
+            rho_s * inv_rho, u, a, g, v, s_term, rho2 * rho_sqrt_q * inv)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
@@ -100,19 +100,28 @@ def oil_film_force(
     x = pos_x * inv_c
     y = pos_y * inv_c
     ecc2 = x * x + y * y
-    scale = 1.0
-    push = 0.0
-    if ecc2 > contact_ratio * contact_ratio:
-        scale, push = _contact_spring(math.sqrt(ecc2), contact_ratio, contact_stiffness, clearance)
-    xf = x * scale
-    yf = y * scale
-    w_x = omega * xf - 2.0 * vel_y * inv_c
-    w_y = omega * yf + 2.0 * vel_x * inv_c
+    squeeze_x = -2.0 * vel_y * inv_c
+    squeeze_y = 2.0 * vel_x * inv_c
+    if ecc2 <= contact_ratio * contact_ratio:   # within the film: no contact terms on this path
+        fx, fy = _film_at(x, y, squeeze_x, squeeze_y, omega, film_coefficient)
+        return fx, fy, math.sqrt(ecc2)
+    ecc = math.sqrt(ecc2)
+    scale, push = _contact_spring(ecc, contact_ratio, contact_stiffness, clearance)
+    fx, fy = _film_at(x * scale, y * scale, squeeze_x, squeeze_y, omega, film_coefficient)
+    return fx - push * x, fy - push * y, ecc
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def _film_at(x: float, y: float, squeeze_x: float, squeeze_y: float, omega: float,
+             film_coefficient: float) -> tuple[float, float]:
+    """The film force (N) at nondimensional position (x, y), with the squeeze-corrected
+    velocity w = ω (x, y) + squeeze; none without film pressure (w = 0)."""
+    w_x = omega * x + squeeze_x
+    w_y = omega * y + squeeze_y
     rho2 = w_x * w_x + w_y * w_y
     if rho2 == 0.0:
-        return -push * x, -push * y, math.sqrt(ecc2)
-    fx, fy = _film_force(xf, yf, w_x, w_y, rho2, film_coefficient)
-    return fx - push * x, fy - push * y, math.sqrt(ecc2)
+        return 0.0, 0.0
+    return _film_force(x, y, w_x, w_y, rho2, film_coefficient)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
@@ -161,21 +170,22 @@ def oil_film_force_lane(pos_x: float, pos_y: float, vel_x: float, vel_y: float, 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def _short_bearing_directional(x: float, y: float, ca: float, sa: float, dx: float, dy: float,
                                dc: float, ds: float, inv_sq: float, inv_q: float, s: float,
-                               u: float, t: float, a: float, g: float, v: float,
-                               s_term: float) -> tuple[float, float]:
+                               u: float, a: float, g: float, v: float, s_term: float,
+                               inv_one_t2: float, s_term_slope: float) -> tuple[float, float]:
     """Derivative of `_short_bearing_parts`' (gx, gy) along (dx, dy, d cos α, d sin α),
-    given its intermediate values (forward-mode differentiation, written out)."""
+    given its intermediate values (forward-mode differentiation, written out), with
+    d(atan t)/dt = 1/(1 + t²) and d(s/(1 − s²))/ds = (1 + s²)/(1 − s²)² from the caller:
+    the same for all four directions, and no division here."""
     dq = -2.0 * (x * dx + y * dy)
     d_inv_sq = -0.5 * inv_sq * inv_q * dq
     d_inv_q = -dq * inv_q * inv_q
     d_s = ca * dx + sa * dy + x * dc + y * ds
     d_u = -sa * dx + ca * dy + y * dc - x * ds
     d_t = d_u * inv_sq + u * d_inv_sq
-    d_a = d_t / (1.0 + t * t)
+    d_a = d_t * inv_one_t2
     d_g = 2.0 * (d_inv_sq * a + inv_sq * d_a)
     d_v = (d_u * g + u * d_g) * inv_q + (2.0 + u * g) * d_inv_q
-    one_s2 = 1.0 - s * s
-    d_s_term = d_s * (1.0 + s * s) / (one_s2 * one_s2)
+    d_s_term = d_s * s_term_slope
     px = 3.0 * x * v - sa * g - 2.0 * ca * s_term
     py = 3.0 * y * v + ca * g - 2.0 * sa * s_term
     d_px = 3.0 * (dx * v + x * d_v) - (ds * g + sa * d_g) - 2.0 * (dc * s_term + ca * d_s_term)
@@ -206,17 +216,22 @@ def oil_film_force_jacobian(
     rho2 = w_x * w_x + w_y * w_y
     if x * x + y * y > contact_ratio * contact_ratio or rho2 == 0.0:
         return False, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
-    fx, fy, rho, inv_rho, ca, sa, inv_sq, inv_q, s, u, t, a, g, v, s_term = _short_bearing_parts(
+    fx, fy, rho, inv_rho, ca, sa, inv_sq, inv_q, s, u, a, g, v, s_term, inv_one_s2 = _short_bearing_parts(
         x, y, w_x, w_y, rho2, film_coefficient)
-    gx_x, gy_x = _short_bearing_directional(x, y, ca, sa, 1.0, 0.0, 0.0, 0.0, inv_sq, inv_q, s, u, t, a, g, v, s_term)
-    gx_y, gy_y = _short_bearing_directional(x, y, ca, sa, 0.0, 1.0, 0.0, 0.0, inv_sq, inv_q, s, u, t, a, g, v, s_term)
+    # 1 + t² = (q + u²)/q and s² + u² = x² + y² (α only rotates the position): 1 + t² = (1 − s²)/q
+    inv_one_t2 = (1.0 - x * x - y * y) * inv_one_s2
+    s_term_slope = (1.0 + s * s) * inv_one_s2 * inv_one_s2
+    gx_x, gy_x = _short_bearing_directional(x, y, ca, sa, 1.0, 0.0, 0.0, 0.0,
+                                              inv_sq, inv_q, s, u, a, g, v, s_term, inv_one_t2, s_term_slope)
+    gx_y, gy_y = _short_bearing_directional(x, y, ca, sa, 0.0, 1.0, 0.0, 0.0,
+                                              inv_sq, inv_q, s, u, a, g, v, s_term, inv_one_t2, s_term_slope)
     # d(cos α, sin α)/d w_x and / d w_y, with (cos α, sin α) = −w/ρ
     inv_rho3 = inv_rho * inv_rho * inv_rho
     cross = w_x * w_y * inv_rho3
     gx_wx, gy_wx = _short_bearing_directional(x, y, ca, sa, 0.0, 0.0, -w_y * w_y * inv_rho3, cross,
-                                              inv_sq, inv_q, s, u, t, a, g, v, s_term)
+                                              inv_sq, inv_q, s, u, a, g, v, s_term, inv_one_t2, s_term_slope)
     gx_wy, gy_wy = _short_bearing_directional(x, y, ca, sa, 0.0, 0.0, cross, -w_x * w_x * inv_rho3,
-                                              inv_sq, inv_q, s, u, t, a, g, v, s_term)
+                                              inv_sq, inv_q, s, u, a, g, v, s_term, inv_one_t2, s_term_slope)
     # F = σ ρ g: ∂F/∂w = (w/ρ²) F + σ ρ ∂g/∂w
     inv_rho2 = inv_rho * inv_rho
     fx_wx = w_x * inv_rho2 * fx + film_coefficient * rho * gx_wx
@@ -235,6 +250,17 @@ def oil_film_force_jacobian(
 
 
 SLIP_VELOCITY_M_S = 0.01
+SATURATED_SLIP_M_S = elementary.TANH_SATURATION * SLIP_VELOCITY_M_S   # beyond: tanh rounds to ±1
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def _friction_sign(slip: float) -> float:
+    """tanh(slip / SLIP_VELOCITY_M_S), the friction's direction and fade near rolling: exactly
+    ±1 beyond SATURATED_SLIP_M_S (every ordinary rub), where tanh rounds to it, without the
+    division and the libm call."""
+    if abs(slip) > SATURATED_SLIP_M_S:
+        return math.copysign(1.0, slip)
+    return math.tanh(slip / SLIP_VELOCITY_M_S)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
@@ -258,7 +284,7 @@ def rub_force(
         return 0.0, 0.0
     nx, ny, normal, slip = _rub_contact(pos_x, pos_y, vel_x, vel_y, omega, r, 1.0 / r, clearance, stiffness,
                                         disk_radius)
-    tangential = friction * normal * math.tanh(slip / SLIP_VELOCITY_M_S)
+    tangential = friction * normal * _friction_sign(slip)
     return -normal * nx + tangential * ny, -normal * ny - tangential * nx
 
 
@@ -304,7 +330,7 @@ def rub_force_jacobian(
     inv_r = 1.0 / r
     nx, ny, normal, slip = _rub_contact(pos_x, pos_y, vel_x, vel_y, omega, r, inv_r, clearance, stiffness,
                                         disk_radius)
-    th = math.tanh(slip / SLIP_VELOCITY_M_S)
+    th = _friction_sign(slip)
     tangential = friction * normal * th
     # ∂n/∂(X, Y) = (I − n nᵀ)/r; ∂slip/∂(X, Y) = (ny, −nx)·(v·n)/r; ∂slip/∂(Ẋ, Ẏ) = (−ny, nx)
     nxx, nxy, nyy = ny * ny * inv_r, -nx * ny * inv_r, nx * nx * inv_r
