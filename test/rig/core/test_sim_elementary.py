@@ -1,4 +1,5 @@
-"""The inline arctangent and tanh against libm (numpy's), in units in the last place."""
+"""The inline arctangent (of a number and of a ratio) and tanh against libm (numpy's), in units
+in the last place."""
 
 import math
 
@@ -6,7 +7,7 @@ import numpy as np
 import pytest
 from numba import njit
 
-from rotor_rig_sim.core.elementary import TANH_SATURATION, atan, tanh
+from rotor_rig_sim.core.elementary import TANH_SATURATION, atan, atan_ratio, tanh
 
 
 @njit(error_model="numpy", fastmath={"contract"})
@@ -42,6 +43,25 @@ def test_within_two_ulp_of_libm_everywhere(name, apply, reference, scale):
     error = _ulp_error(got, reference(values))
     assert error.max() <= 2.0, f"{name}: {error.max()} ulp at {values[np.argmax(error)]}"
     assert np.mean(error == 0.0) > 0.6        # mostly the correctly rounded value itself
+
+
+@njit(error_model="numpy", fastmath={"contract"})
+def _apply_atan_ratio(numerators, denominators, out):
+    for i in range(numerators.size):
+        out[i] = atan_ratio(numerators[i], denominators[i])
+
+
+def test_the_ratio_form_is_atan2_within_two_ulp():
+    """atan(n/d) reduced from n and d themselves (the film's form, one division) against
+    atan2(n, d), over ten decades of both, d > 0."""
+    rng = np.random.default_rng(11)
+    numerators = rng.normal(0.0, 1.0, 300_000) * 10.0 ** rng.uniform(-5.0, 5.0, 300_000)
+    denominators = 10.0 ** rng.uniform(-5.0, 5.0, 300_000)
+    got = np.empty_like(numerators)
+    _apply_atan_ratio(numerators, denominators, got)
+    error = _ulp_error(got, np.arctan2(numerators, denominators))
+    assert error.max() <= 2.0, f"{error.max()} ulp at {numerators[np.argmax(error)]}/{denominators[np.argmax(error)]}"
+    assert np.mean(error == 0.0) > 0.6
 
 
 def test_special_values():
