@@ -29,8 +29,9 @@ def _short_bearing_parts(x: float, y: float, w_x: float, w_y: float, rho2: float
     short one. The two square roots run side by side; then the arctangent's division (of the
     ratio ρu/(ρ sqrt q), `elementary.atan_ratio`) beside the one division that gives 1/ρ,
     1/sqrt(q) and 1/(1 − s²), as 1/(ρ sqrt(q) (ρ² − (ρs)²)); and the force is linear in the
-    arctangent, F = A + B·atan t, with A and B formed while it is computed. Within 2.5× the
-    rounding error of the direct form (3.4e-13 relative at ε = 0.95).
+    arctangent, F = A + B·atan t, with A and B formed while it is computed. model.md's form to
+    rounding: within 3e-13 of the force up to ε = 0.95, where 1/q² ≈ 100 multiplies every
+    rounding, as the direct form (test_sim_forces).
     """
     rho = math.sqrt(rho2)
     sqrt_q = math.sqrt(1.0 - x * x - y * y)
