@@ -14,3 +14,7 @@
     # no known gap; the rules find rub from the signals alone.
     rules:
       rub_stations: [disk_c]        # test_rig has its rub bar at disk 2 only
+      # Below ~1100 r/min disk 2's 1X is under 2 um (1.1 um at 800 r/min); with 3 um probe
+      # noise its 2X/3X ratio is then noise against a 1X of noise size, so rub is judged
+      # from 2 um of 1X on (as paper_rig_handtuned's 5 um below ~1300 r/min).
+      rub_min_1x_um: 2.0

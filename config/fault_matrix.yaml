@@ -40,7 +40,9 @@ rigs:
     diagnostics:
       # only what is specific to test_rig, as config/diagnostics.yaml
       first_natural_hz: 31.0
-      rules: {rub_stations: [disk_c]}   # the rub bar is at disk 2 only
+      # The rub bar is at disk 2 only; rub is judged from 2 um of 1X on, as
+      # config/diagnostics.yaml says why.
+      rules: {rub_stations: [disk_c], rub_min_1x_um: 2.0}
   paper_rig_handtuned:
     config: paper_rig_handtuned.yaml
     # Whip locks near 70 Hz (66.8 Hz at 9000 r/min free, 69-74 Hz at 9000-11000 r/min on the

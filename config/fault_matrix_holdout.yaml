@@ -38,7 +38,7 @@ rigs:
     rub_min_fraction: 0.01
     diagnostics:
       first_natural_hz: 31.0
-      rules: {rub_stations: [disk_c]}
+      rules: {rub_stations: [disk_c], rub_min_1x_um: 2.0}
   test_rig_stiff:          # shaft 10 % stiffer (E x 1.1): f_n x 1.049
     config: test_rig.yaml
     variant: {shaft: {youngs_modulus_pa: 2.31e11}}
@@ -48,7 +48,7 @@ rigs:
     rub_min_fraction: 0.01
     diagnostics:
       first_natural_hz: 32.5
-      rules: {rub_stations: [disk_c]}
+      rules: {rub_stations: [disk_c], rub_min_1x_um: 2.0}
   test_rig_soft:           # shaft 10 % softer (E x 0.9): f_n x 0.949
     config: test_rig.yaml
     variant: {shaft: {youngs_modulus_pa: 1.89e11}}
@@ -58,7 +58,7 @@ rigs:
     rub_min_fraction: 0.01
     diagnostics:
       first_natural_hz: 29.4
-      rules: {rub_stations: [disk_c]}
+      rules: {rub_stations: [disk_c], rub_min_1x_um: 2.0}
   test_rig_heavy:          # every station 10 % heavier: f_n x 0.953
     config: test_rig.yaml
     variant: {stations: {mass_kg: [0.341, 1.265, 0.55, 0.341]}}
@@ -68,7 +68,7 @@ rigs:
     rub_min_fraction: 0.01
     diagnostics:
       first_natural_hz: 29.5
-      rules: {rub_stations: [disk_c]}
+      rules: {rub_stations: [disk_c], rub_min_1x_um: 2.0}
   test_rig_wide:           # bearing clearance 10 % larger (0.11 mm)
     config: test_rig.yaml
     variant: {bearing: {clearance_m: 1.1e-4}}
@@ -78,7 +78,7 @@ rigs:
     rub_min_fraction: 0.01
     diagnostics:
       first_natural_hz: 31.0
-      rules: {rub_stations: [disk_c]}
+      rules: {rub_stations: [disk_c], rub_min_1x_um: 2.0}
   test_rig_thin_oil:       # oil viscosity 10 % lower (0.045 Pa s)
     config: test_rig.yaml
     variant: {bearing: {viscosity_pa_s: 0.045}}
@@ -88,7 +88,7 @@ rigs:
     rub_min_fraction: 0.01
     diagnostics:
       first_natural_hz: 31.0
-      rules: {rub_stations: [disk_c]}
+      rules: {rub_stations: [disk_c], rub_min_1x_um: 2.0}
   test_rig_phase:          # disk-2 unbalance 10 um at 90 deg (tuning: 8 um at 0 deg)
     config: test_rig.yaml
     variant: {unbalance: {eccentricity_m: {disk_c: 1.0e-5}, phase_deg: {disk_c: 90.0}}}
@@ -98,7 +98,7 @@ rigs:
     rub_min_fraction: 0.01
     diagnostics:
       first_natural_hz: 31.0
-      rules: {rub_stations: [disk_c]}
+      rules: {rub_stations: [disk_c], rub_min_1x_um: 2.0}
   paper_rig_handtuned:
     config: paper_rig_handtuned.yaml
     lock_hz: 70.0

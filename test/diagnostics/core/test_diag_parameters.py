@@ -47,8 +47,9 @@ def test_zero_means_none_and_the_shipped_file_is_valid() -> None:
         assert type(flat[p.name]) is type(p.default), (p.name, flat[p.name])
     settings = settings_from_parameters(flat)
     assert settings.first_natural_hz == FIRST_NATURAL_HZ
-    # The shipped rules, except that test_rig's only stator is at disk 2.
-    assert settings.rules == replace(RuleThresholds(), rub_stations=("disk_c",))
+    # The shipped rules, except that test_rig's only stator is at disk 2 and its disk 2 has
+    # a 1X of noise size below ~1100 r/min (the file says why).
+    assert settings.rules == replace(RuleThresholds(), rub_stations=("disk_c",), rub_min_1x_um=2.0)
 
 
 def _rig_blocks(seconds: float):
