@@ -353,10 +353,11 @@ def test_partial_rub_from_the_signals_alone_without_a_clearance():
 
 def test_node_defaults_are_the_tuned_values():
     """`diagnostics` with no parameter file behaves as tuned: the shipped file sets only what
-    is specific to test_rig (f_n and the rub station), nothing the matrix tuned."""
+    is specific to test_rig (f_n, the rub station and the 1X below which its disk 2 moves
+    by less than the probe noise), nothing the matrix tuned."""
     import yaml
     from support.paths import DIAGNOSTICS_PARAMS
     shipped = yaml.safe_load(DIAGNOSTICS_PARAMS.read_text())["/**/rotor_diagnostics"]["ros__parameters"]
     assert set(shipped) == {"first_natural_hz", "rules"}
-    assert set(shipped["rules"]) == {"rub_stations"}
+    assert set(shipped["rules"]) == {"rub_stations", "rub_min_1x_um"}
     assert DiagnosticsSettings().probe_range_um == 2000.0      # a proximity probe's linear range
