@@ -55,6 +55,7 @@ class RigClient:
     def __init__(self, ros: RosTestClient):
         self.ros = ros
         self.blocks: list = []
+        self.arrivals_s: list[float] = []   # monotonic arrival time of each block
         self.states: list[DiagnosticStatus] = []
         self.clock: list[float] = []
         self.raw_layouts: list = []
@@ -67,6 +68,7 @@ class RigClient:
     def _on_probes(self, msg: Float64MultiArray) -> None:
         self.raw_layouts.append([(d.label, d.size, d.stride) for d in msg.layout.dim])
         self.blocks.append(decode_message(msg))
+        self.arrivals_s.append(time.monotonic())
 
     def _on_state(self, msg: DiagnosticArray) -> None:
         self.states.extend(msg.status)
@@ -76,6 +78,7 @@ class RigClient:
 
     def reset_records(self) -> None:
         self.blocks.clear()
+        self.arrivals_s.clear()
         self.states.clear()
         self.clock.clear()
         self.raw_layouts.clear()
@@ -134,6 +137,23 @@ def client(ros_client: RosTestClient) -> RigClient:
     return RigClient(ros_client)
 
 
+def paced_rate(blocks: list, arrivals_s: list[float], edge_s: float = 1.0) -> float:
+    """Sim seconds per wall second of the publisher, robust to a stalled receiver.
+
+    A block arrives at publish time plus a delay that is never negative; a receiver that is
+    not scheduled for a while only adds delay. The least-delayed block of the first and of
+    the last `edge_s` of arrivals therefore both sit near the publisher's own schedule, and
+    the rate between them is its pace (counting samples would also count a stall).
+    """
+    arrivals = np.asarray(arrivals_s)
+    sim_end = np.array([b.time_s[-1] for b in blocks])
+    offset = arrivals - sim_end
+    first = np.flatnonzero(arrivals <= arrivals[0] + edge_s)
+    last = np.flatnonzero(arrivals >= arrivals[-1] - edge_s)
+    i, j = first[np.argmin(offset[first])], last[np.argmin(offset[last])]
+    return float((sim_end[j] - sim_end[i]) / (arrivals[j] - arrivals[i]))
+
+
 def contiguous_run(blocks: list) -> list:
     """The longest run of received blocks whose sample times follow on without a gap."""
     best: list = []
@@ -156,10 +176,10 @@ def test_real_time_blocks_layout_keyphasor_and_clean_exit(spawn_process, client)
     client.wait_ready(proc)
     client.reset_records()
     wall_start = time.monotonic()
-    client.spin_for(3.0)
+    client.spin_for(4.0)
     wall = time.monotonic() - wall_start
 
-    assert client.raw_layouts, "no probe blocks in 3 s"
+    assert client.raw_layouts, "no probe blocks in 4 s"
     for dims in client.raw_layouts:
         assert dims == [(CHANNEL_LABEL, len(CHANNELS), len(CHANNELS) * BLOCK_SAMPLES),
                         ("sample", BLOCK_SAMPLES, BLOCK_SAMPLES)]
@@ -167,9 +187,9 @@ def test_real_time_blocks_layout_keyphasor_and_clean_exit(spawn_process, client)
         assert np.isfinite(block.displacement_um).all() and np.isfinite(block.time_s).all()
         np.testing.assert_allclose(np.diff(block.time_s), 1.0 / SAMPLE_RATE_HZ, rtol=1e-6)
         assert set(np.unique(block.keyphasor)) <= {0.0, 1.0}
-    # Paced by the wall clock: 10000 samples per wall second (loose: shared CI machines).
-    samples = sum(b.n_samples for b in client.blocks)
-    assert 0.8 * SAMPLE_RATE_HZ * wall < samples < 1.2 * SAMPLE_RATE_HZ * wall, (samples, wall)
+    # Paced by the wall clock: one sim second per wall second (loose: shared CI machines).
+    rate = paced_rate(client.blocks, client.arrivals_s)
+    assert 0.8 < rate < 1.2, f"{rate:.3f} sim seconds per wall second"
     # Sample times follow on: 10000 samples per sim second, 30 keyphasor pulses at 1800 r/min.
     run = contiguous_run(client.blocks)
     span_s = run[-1].time_s[-1] - run[0].time_s[0] + 1.0 / SAMPLE_RATE_HZ
