@@ -15,7 +15,7 @@ import math
 import numpy as np
 from numba import njit
 
-from rotor_rig_sim.core.integrator import (STAT_STEPS, _error_norm, _hermite_samples, _next_step,
+from rotor_rig_sim.core.integrator import (STAT_STEPS, _error_norm, _gives_up, _hermite_samples, _next_step,
                                            _retry_step, _sample_at_step, _step_stands)
 from rotor_rig_sim.core.model import N_STATE, P_CLEARANCE, THETA, rhs, rhs_near, speed_at
 
@@ -89,6 +89,6 @@ def integrate_samples_bs3(state: np.ndarray, t0: float, sample_dt: float, n_samp
         stats[STAT_STEPS] += 1
         taken += 1
         h, error_old = _next_step(h, error, error_old, rejected, BS_ALPHA, BS_BETA)
-        if max_steps >= 0 and taken >= max_steps and t < t_end - 1e-15:
+        if _gives_up(taken, max_steps, t, t0, t_end):
             return -1.0
     return h

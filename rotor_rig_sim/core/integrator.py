@@ -150,6 +150,22 @@ def _next_step(h: float, error: float, error_old: float, rejected: bool,
     return h * _pi_factor(error, error_old, rejected, alpha, beta), error
 
 
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def _gives_up(taken: int, max_steps: int, t: float, t0: float, t_end: float) -> bool:
+    """Whether a trial on a budget of max_steps accepted steps (≥ 0; −1: none) stops short.
+
+    It stops when the budget is spent before t_end, or, from a quarter of the budget on,
+    when its pace so far would need more than twice the budget for the block: an
+    integrator bound by stability where the current one is not takes tens of times the
+    current one's steps, and spending its whole budget to learn that cost a few per cent
+    of the stiff regimes' time. The margin of two keeps a trial whose steps are unevenly
+    spread over the block (they shrink once a revolution) from being cut off on a slow start.
+    """
+    if max_steps < 0 or t >= t_end - 1e-15:
+        return False
+    return taken >= max_steps or (4 * taken >= max_steps and 2.0 * max_steps * (t - t0) < taken * (t_end - t0))
+
+
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
 def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples: int,
                       p: np.ndarray, h: float, tolerance: float, max_step: float,
@@ -160,7 +176,8 @@ def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples:
     next block). The step size h carries over between calls; the next one is returned.
     `stats` accumulates step counts (STAT_* slots); `work` is scratch space, a
     (WORK_ROWS, N_STATE) array (see "Reference counting"). With max_steps ≥ 0 the call
-    gives up after that many accepted steps and returns −1 (state and out are then partial).
+    gives up (`_gives_up`) within that many accepted steps and returns −1 (state and out are
+    then partial).
     """
     n = N_STATE
     k1, k2, k3, k4, k5, k6, k7 = work[0], work[1], work[2], work[3], work[4], work[5], work[6]
@@ -236,7 +253,7 @@ def integrate_samples(state: np.ndarray, t0: float, sample_dt: float, n_samples:
         stats[STAT_STEPS] += 1
         taken += 1
         h, error_old = _next_step(h, error, error_old, rejected, PI_ALPHA, PI_BETA)
-        if max_steps >= 0 and taken >= max_steps and t < t_end - 1e-15:
+        if _gives_up(taken, max_steps, t, t0, t_end):
             return -1.0
     return h
 

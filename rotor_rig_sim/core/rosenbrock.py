@@ -17,7 +17,7 @@ from numba import njit
 
 from rotor_rig_sim.core.integrator import (PI_BETA, STAT_STEPS, VELOCITY_SCALE_MIN_RAD_S, _error_norm,
                                            _hermite_samples, _next_step, _retry_step, _sample_at_step,
-                                           _step_stands)
+                                           _gives_up, _step_stands)
 from rotor_rig_sim.core.model import (N_STATE, P_CLEARANCE, P_DAMP, P_INV_MASS, P_K, THETA, rhs, rhs_jacobian,
                                       rhs_near, speed_at)
 
@@ -358,6 +358,6 @@ def integrate_samples_stiff(state: np.ndarray, t0: float, sample_dt: float, n_sa
         stats[STAT_STEPS] += 1
         taken += 1
         h, error_old = _next_step(h, error, error_old, rejected, RD_ALPHA, PI_BETA)
-        if max_steps >= 0 and taken >= max_steps and t < t_end - 1e-15:
+        if _gives_up(taken, max_steps, t, t0, t_end):
             return -1.0
     return h

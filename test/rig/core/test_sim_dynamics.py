@@ -10,7 +10,7 @@ import pytest
 from rotor_rig_sim.core import linear
 from rotor_rig_sim.core.config import load_config
 from rotor_rig_sim.core.forces import oil_film_force
-from rotor_rig_sim.core.integrator import WORK_ROWS, integrate_samples
+from rotor_rig_sim.core.integrator import STAT_STEPS, WORK_ROWS, integrate_samples
 from rotor_rig_sim.core.rosenbrock import RD_GAMMA, _factor, _stage_solve, _theta_response, integrate_samples_stiff
 from rotor_rig_sim.core.model import NEAR_ANGLE_RAD, N_STATE, THETA, build_parameters, rhs, rhs_jacobian, rhs_near
 from rotor_rig_sim.core.simulator import DEFAULT_TOLERANCE, LiveParameters, RigSimulator
@@ -199,6 +199,22 @@ def test_rhs_from_a_nearby_angle_is_rhs(whirling):
         theta0 = state[THETA] - d
         rhs_near(whirling.time_s, state, p, theta0, math.cos(theta0), math.sin(theta0), near)
         assert np.abs(near - exact).max() < 1e-14 * scale, d
+
+
+def test_a_budgeted_trial_stops_early_at_a_hopeless_pace_but_not_when_it_fits(whirling):
+    """An integrator tried on a step budget (`_gives_up`) finishes a block that fits the
+    budget exactly, and gives up after a quarter of a budget a tenth of its need."""
+    def steps_for(budget):
+        state, stats = whirling.state, np.zeros(3, np.int64)
+        h = integrate_samples(state, whirling.time_s, 1e-4, 200, whirling._p, 1e-5, DEFAULT_TOLERANCE,
+                              1e-3, np.empty((200, N_STATE)), stats, np.zeros((WORK_ROWS, N_STATE)), budget)
+        return h, int(stats[STAT_STEPS])
+
+    h, need = steps_for(-1)
+    assert h > 0.0 and need >= 40
+    assert steps_for(need) == (h, need)
+    h, taken = steps_for(need // 10)
+    assert h == -1.0 and taken == math.ceil(need // 10 / 4)
 
 
 def test_halving_the_stiff_step_changes_a_one_second_whirl_by_less_than_a_thousandth_of_c(test_rig):
