@@ -284,6 +284,7 @@ class RigSimulator:
         self._fluid = (0 in fluid, 3 in fluid)   # config-constant: looked up once, not per block
         self._faults = self.parameters.probe_faults()   # kept with `parameters` by set_parameters
         self._work = np.zeros((WORK_ROWS, N_STATE))      # the integrators' scratch space
+        self._truth = np.empty(TRUTH_SIZE)
         self.reset()
         self._compile_integrators()
 
@@ -377,8 +378,9 @@ class RigSimulator:
     def advance(self, n_samples: int) -> tuple[ProbeBlock, RigState]:
         """Integrate one block of n_samples probe samples; return the block and its ground truth.
 
-        The block's noise-free positions (m, X_A..X_D, Y_A..Y_D, shape (n, 8)) stay in
-        `last_positions_m` until the next call: the truth the fault matrix labels from.
+        The block's noise-free positions (m, X_A..X_D, Y_A..Y_D, shape (n, 8)) are in
+        `last_positions_m`, a new array each block that callers may keep: the truth the
+        fault matrix labels from.
         """
         t0 = self.time_s
         samples = np.empty((n_samples, N_STATE))
@@ -394,10 +396,9 @@ class RigSimulator:
             return self.advance(n_samples)
         self._sample_index += n_samples
         self.last_positions_m = samples[:, :8]
-        times = np.empty(n_samples)
-        signals = np.empty((8, n_samples))
-        keyphasor = np.empty(n_samples)
-        truth = np.empty(TRUTH_SIZE)
+        channels = np.empty((10, n_samples))   # one allocation for the block's three arrays
+        times, signals, keyphasor = channels[0], channels[1:9], channels[9]
+        truth = self._truth
         _block_outputs(samples, t0, self.sample_dt, self._p, self._fluid[0], self._fluid[1],
                        self._last_turn, self._state, times, signals, keyphasor, truth)
         noise = self.parameters.probe_noise_um
