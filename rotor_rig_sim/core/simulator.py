@@ -25,9 +25,9 @@ from rotor_diagnostics.core.stream import ProbeBlock
 RPM_TO_RAD_S = math.pi / 30.0
 TWO_PI = 2.0 * math.pi
 # The integrators' local error tolerance, relative to C: the loosest that meets model.md's
-# accuracy criterion in every regime of the shipped rigs (test_sim_accuracy.py says which
-# regime sets it).
-DEFAULT_TOLERANCE = 1.5e-5
+# accuracy criterion in every regime of the shipped rigs with a fifth of it to spare
+# (test_sim_accuracy.py says which regime sets it).
+DEFAULT_TOLERANCE = 2e-5
 MAX_STEP_S = 1e-3
 
 # The integrators and the relative cost of one of their steps (measured: DP5 is six

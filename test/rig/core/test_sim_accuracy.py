@@ -7,12 +7,14 @@ of it. Periodic motion (the Poincaré section of disk C is Pn): the response cha
 its amplitude by < 1 %, the rub contact fraction by < 1 % absolute, the Poincaré class not
 at all.
 
-The shipped tolerance (DEFAULT_TOLERANCE = 1.5e-5 of C) is the loosest of 1e-5, 1.5e-5,
-3e-5 that passes here. The identified paper_rig's whirl with heavy rub at 1000 rad/s sets
-it: at 3e-5, halving the tolerance moves its slow modulation line (1.86 Hz, the beat of the
-whirl against its sidebands) by 0.12 %; at 1.5e-5 by 0.06 %. At 1.5e-5 every other regime
-uses less than a sixth of its allowance (the most: test_rig at 2000 r/min with the bar
-tightened, P2, 1.1e-4 C of the 1e-3 C allowed).
+The shipped tolerance (DEFAULT_TOLERANCE = 2e-5 of C) is the loosest of 1e-5, 1.5e-5, 2e-5,
+2.5e-5, 3e-5 that passes here with a fifth of every allowance to spare. The identified
+paper_rig's whirl with heavy rub at 1000 rad/s sets it: halving the tolerance moves its slow
+modulation line (1.86 Hz, the beat of the whirl against its sidebands) by 0.06 % at 1.5e-5,
+0.081 % at 2e-5, 0.0997 % at 2.5e-5 and 0.12 % at 3e-5, in proportion to the tolerance (a
+truncation error, not rounding: code changes at rounding level leave it where it is). At
+2e-5 every other regime uses less than a quarter of its allowance (the most: that regime's
+line amplitudes, 0.22; test_rig at 2000 r/min with the bar tightened, P2, 0.15).
 """
 
 import math
