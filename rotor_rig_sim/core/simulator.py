@@ -8,7 +8,8 @@ stiffness, clearance …) acts on the next integration step without resetting th
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, fields, replace
+from dataclasses import dataclass, fields, replace
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -238,9 +239,13 @@ def validate_change(current: LiveParameters, changes: dict[str, object]) -> Live
     return replace(current, **clean)
 
 
-@dataclass(frozen=True)
-class RigState:
-    """Ground truth over one block (what `rotor/rig_state` publishes)."""
+class RigState(NamedTuple):
+    """Ground truth over one block (what `rotor/rig_state` publishes).
+
+    Immutable like the frozen dataclasses elsewhere, but a named tuple: one is built every
+    block, and a frozen dataclass's field-by-field `object.__setattr__` took 3 µs of it
+    (1–2 % of the stiffest regime's time), a tuple 1 µs.
+    """
 
     time_s: float
     speed_rpm: float
@@ -257,9 +262,6 @@ class RigState:
     bearing_contact: bool              # the journal reached the shell-contact limit
     integration_steps: int
     rejected_steps: int
-
-    def as_dict(self) -> dict[str, float | bool | int]:
-        return asdict(self)
 
 
 class RigSimulator:
