@@ -13,8 +13,8 @@ paper_rig's whirl with heavy rub at 1000 rad/s sets it: halving the tolerance mo
 modulation line (1.86 Hz, the beat of the whirl against its sidebands) by 0.06 % at 1.5e-5,
 0.081 % at 2e-5, 0.0997 % at 2.5e-5 and 0.12 % at 3e-5, in proportion to the tolerance (a
 truncation error, not rounding: code changes at rounding level leave it where it is). At
-2e-5 every other regime uses less than a quarter of its allowance (the most: that regime's
-line amplitudes, 0.22; test_rig at 2000 r/min with the bar tightened, P2, 0.15).
+2e-5 its line amplitudes use 0.22 of their allowance, and every other regime less than a
+sixth of its own (the most: test_rig at 2000 r/min with the bar tightened, P2, 0.15).
 """
 
 import math
