@@ -70,8 +70,7 @@ def short_bearing_force_nd_full(x: float, y: float, xp: float, yp: float) -> tup
     rho2 = u_x * u_x + u_y * u_y
     if rho2 == 0.0:   # journal at the centre and at rest: no film pressure
         return 0.0, 0.0
-    parts = _short_bearing_parts(x, y, u_x, u_y, rho2, 1.0)
-    return parts[0], parts[1]
+    return _film_force(x, y, u_x, u_y, rho2, 1.0)
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
