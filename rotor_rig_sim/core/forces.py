@@ -73,7 +73,7 @@ def short_bearing_force_nd_full(x: float, y: float, xp: float, yp: float) -> tup
     return _film_force(x, y, u_x, u_y, rho2, 1.0)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def oil_film_force(
     pos_x: float, pos_y: float, vel_x: float, vel_y: float, omega: float,
     film_coefficient: float, clearance: float,
@@ -105,7 +105,18 @@ def oil_film_force(
     if ecc2 <= contact_ratio * contact_ratio:   # within the film: no contact terms on this path
         fx, fy = _film_at(x, y, squeeze_x, squeeze_y, omega, film_coefficient)
         return fx, fy, math.sqrt(ecc2)
-    ecc = math.sqrt(ecc2)
+    return _film_in_contact(x, y, squeeze_x, squeeze_y, omega, film_coefficient, clearance, contact_ratio,
+                            contact_stiffness)
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
+def _film_in_contact(x: float, y: float, squeeze_x: float, squeeze_y: float, omega: float,
+                     film_coefficient: float, clearance: float, contact_ratio: float,
+                     contact_stiffness: float) -> tuple[float, float, float]:
+    """`oil_film_force` beyond the contact ratio, given the nondimensional position and squeeze
+    velocity. Not inlined: `oil_film_force` is, wherever it is called, and this rare path
+    would double that code."""
+    ecc = math.sqrt(x * x + y * y)
     scale, push = _contact_spring(ecc, contact_ratio, contact_stiffness, clearance)
     fx, fy = _film_at(x * scale, y * scale, squeeze_x, squeeze_y, omega, film_coefficient)
     return fx - push * x, fy - push * y, ecc
@@ -193,7 +204,7 @@ def _short_bearing_directional(x: float, y: float, ca: float, sa: float, dx: flo
     return -(d_px * inv_q + px * d_inv_q), -(d_py * inv_q + py * d_inv_q)
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def oil_film_force_jacobian(
     pos_x: float, pos_y: float, vel_x: float, vel_y: float, omega: float,
     film_coefficient: float, clearance: float, contact_ratio: float,
@@ -316,7 +327,7 @@ def rub_force_lane(pos_x: float, pos_y: float, vel_x: float, vel_y: float, omega
     return -normal * nx + tangential * ny, -normal * ny - tangential * nx
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def rub_force_jacobian(
     pos_x: float, pos_y: float, vel_x: float, vel_y: float, omega: float,
     clearance: float, stiffness: float, friction: float, disk_radius: float,

@@ -46,6 +46,13 @@ D1, D3, D4, D5, D6, D7 = (-12715105075.0 / 11282082432.0, 87487479700.0 / 327004
 # keys a compiled function by its signature only: one compiled under a caller's flags and
 # one compiled under its own would share a cache entry, and a run from the cache would
 # differ at rounding level from the run that filled it.
+#
+# Inlining: the helpers a step calls are `inline="always"` (numba inlines them before
+# LLVM sees them; LLVM's own inliner leaves functions of their size as calls). A call
+# saves every live floating-point register around it (all are caller-saved) and splits
+# the step's dependent chains, which the processor would otherwise overlap: 1.04–1.09× in
+# the stiff regimes. `model.rhs_jacobian` stays a call, since inlining it too added a
+# minute to the first compilation for ~1 %.
 WORK_ROWS = 26
 
 MIN_STEP_S = 1e-10
@@ -61,7 +68,7 @@ STAT_REJECTED = 1
 STAT_FORCED = 2  # steps accepted at the minimum step size without meeting the tolerance
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def _error_norm(y0: np.ndarray, y1: np.ndarray, err: np.ndarray, clearance: float, omega: float,
                 tolerance: float) -> float:
     """RMS of the local error scaled by tolerance·(C + |x|) for positions, ·C·ω for velocities."""
@@ -86,7 +93,7 @@ def _sample_at_step(out: np.ndarray, state: np.ndarray, t0: float, sample_dt: fl
     return next_sample
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def _hermite_samples(out: np.ndarray, state: np.ndarray, y1: np.ndarray, f0: np.ndarray,
                      f1: np.ndarray, t: float, h: float, t0: float, sample_dt: float,
                      n_samples: int, next_sample: int) -> int:

@@ -175,8 +175,15 @@ def rhs_near(t: float, s: np.ndarray, p: np.ndarray, theta0: float, cos0: float,
     omega, omega_dot = speed_at(t, p)
     d = s[THETA] - theta0
     if abs(d) > NEAR_ANGLE_RAD:
-        rhs_at(s, p, omega, omega_dot, math.cos(s[THETA]), math.sin(s[THETA]), ds)
-        return
+        cos_t, sin_t = math.cos(s[THETA]), math.sin(s[THETA])
+    else:
+        cos_t, sin_t = _near_cos_sin(d, cos0, sin0)
+    rhs_at(s, p, omega, omega_dot, cos_t, sin_t, ds)
+
+
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
+def _near_cos_sin(d: float, cos0: float, sin0: float) -> tuple[float, float]:
+    """cos and sin of theta0 + d from those of theta0, for |d| ≤ NEAR_ANGLE_RAD."""
     z = d * d
     sin_d = SIN_TAYLOR[6]
     cos_d = COS_TAYLOR[7]
@@ -185,7 +192,7 @@ def rhs_near(t: float, s: np.ndarray, p: np.ndarray, theta0: float, cos0: float,
     for k in range(6, -1, -1):
         cos_d = cos_d * z + COS_TAYLOR[k]
     sin_d *= d
-    rhs_at(s, p, omega, omega_dot, cos0 * cos_d - sin0 * sin_d, sin0 * cos_d + cos0 * sin_d, ds)
+    return cos0 * cos_d - sin0 * sin_d, sin0 * cos_d + cos0 * sin_d
 
 
 @njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)

@@ -97,7 +97,7 @@ def _store(lu: np.ndarray, i: int, j: int, m: tuple) -> None:
     lu[2 * i, 2 * j], lu[2 * i, 2 * j + 1], lu[2 * i + 1, 2 * j], lu[2 * i + 1, 2 * j + 1] = m
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def _factor(local: np.ndarray, p: np.ndarray, hg: float, lu: np.ndarray) -> None:
     """Block LU of the velocity Schur complement S = I − hγ·Dv − (hγ)²·Dp, into lu.
 
@@ -209,7 +209,7 @@ def _substitute(lu: np.ndarray, a0: float, b0: float, a1: float, b1: float, a2: 
     return a0, b0, a1, b1, a2, b2, a3, b3
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def _stage_solve(lu: np.ndarray, local: np.ndarray, p: np.ndarray, hg: float, w: np.ndarray,
                  r: np.ndarray, k: np.ndarray) -> None:
     """k = (I − hγJ)⁻¹ r for J = [[0, I, Dθ], [Dp, Dv, ·], [0, 0, 0]] over (positions,
@@ -241,7 +241,7 @@ def _stage_solve(lu: np.ndarray, local: np.ndarray, p: np.ndarray, hg: float, w:
     k[THETA] = r_theta
 
 
-@njit(cache=True, error_model="numpy", fastmath={"contract"}, _nrt=False)
+@njit(cache=True, error_model="numpy", fastmath={"contract"}, inline="always", _nrt=False)
 def _theta_response(lu: np.ndarray, local: np.ndarray, hg: float, w: np.ndarray) -> None:
     """w = (I − hγJ)⁻¹ e_θ: J's θ column is the unbalance's ∂a/∂θ (local[:, 8:10]) and its θ
     row is zero, so a stage solve is linear in r_θ and needs this one vector per factor."""
