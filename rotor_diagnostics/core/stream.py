@@ -8,7 +8,7 @@ like `std_msgs/msg/Float64MultiArray` (an rclpy message or one deserialised by r
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -30,9 +30,11 @@ class LayoutError(ValueError):
     """A message is not a probe block this package understands."""
 
 
-@dataclass(frozen=True)
-class ProbeBlock:
+class ProbeBlock(NamedTuple):
     """One block of probe samples.
+
+    Immutable, and a named tuple rather than a frozen dataclass: the rig builds one every
+    20 ms block, and the dataclass's field-by-field `object.__setattr__` took ~1 µs of it.
 
     Attributes:
         time_s: sim time of each sample, shape (N,).

@@ -287,6 +287,7 @@ class RigSimulator:
         self._faults = self.parameters.probe_faults()   # kept with `parameters` by set_parameters
         self._work = np.zeros((WORK_ROWS, N_STATE))      # the integrators' scratch space
         self._truth = np.empty(TRUTH_SIZE)
+        self._samples = np.empty((0, N_STATE))   # the last block's states (`last_positions_m`)
         self.reset()
         self._compile_integrators()
 
@@ -383,21 +384,22 @@ class RigSimulator:
         The block's noise-free positions (m, X_A..X_D, Y_A..Y_D, shape (n, 8)) are in
         `last_positions_m`, a new array each block that callers may keep: the truth the
         fault matrix labels from.
+
+        Everything here runs once per 20 ms block, and at the stiffest regime the block's
+        integration takes ~200 µs: each microsecond of Python is half a per cent of it.
         """
-        t0 = self.time_s
+        t0 = self._sample_index * self.sample_dt
         samples = np.empty((n_samples, N_STATE))
         steps_before = self._stats.tolist()
-        saved_state = self._state.copy()
         try:
             self._integrate(t0, n_samples, samples)
         except FloatingPointError:
             # Cannot happen with bounded forces; if it does, restart from equilibrium rather
             # than publish a non-finite value.
-            self._state = saved_state
             self.reset()
             return self.advance(n_samples)
         self._sample_index += n_samples
-        self.last_positions_m = samples[:, :8]
+        self._samples = samples
         channels = np.empty((10, n_samples))   # one allocation for the block's three arrays
         times, signals, keyphasor = channels[0], channels[1:9], channels[9]
         truth = self._truth
@@ -406,13 +408,18 @@ class RigSimulator:
         noise = self.parameters.probe_noise_um
         if noise > 0.0:
             signals += self._rng.normal(0.0, noise, signals.shape)
-        displacement, keyphasor = apply_probe_faults(
-            times, signals, keyphasor, samples[:, THETA], self._faults,
-            self._fault_rng, self._fault_onset_s)
-        block = ProbeBlock(time_s=times, displacement_um=displacement, keyphasor=keyphasor)
+        faults = self._faults
+        if faults.keyphasor_lost or faults.active:
+            signals, keyphasor = apply_probe_faults(times, signals, keyphasor, samples[:, THETA], faults,
+                                                    self._fault_rng, self._fault_onset_s)
         values = truth.tolist()
         self._last_turn = values[TRUTH_LAST_TURN]
-        return block, self._ground_truth(values, steps_before)
+        return ProbeBlock(times, signals, keyphasor), self._ground_truth(values, steps_before)
+
+    @property
+    def last_positions_m(self) -> np.ndarray:
+        """The last block's noise-free positions (m), shape (n, 8): X_A..X_D, Y_A..Y_D."""
+        return self._samples[:, :8]
 
     def _integrate(self, t0: float, n_samples: int, samples: np.ndarray) -> None:
         """Integrate one block with whichever integrator is cheaper for the motion now.
@@ -476,21 +483,21 @@ class RigSimulator:
         """
         stats = self._stats.tolist()
         fluid_max = truth[TRUTH_ECC_MAX]
-        return RigState(
-            time_s=self.time_s,
-            speed_rpm=truth[TRUTH_SPEED] / RPM_TO_RAD_S,
-            journal_eccentricity_a=truth[TRUTH_ECC_A],
-            journal_eccentricity_d=truth[TRUTH_ECC_D],
-            journal_eccentricity_max=fluid_max,
-            disk_b_radius_um=truth[TRUTH_R_B] * 1e6,
-            disk_c_radius_um=truth[TRUTH_R_C] * 1e6,
-            rub_contact_b=truth[TRUTH_IN_B] > 0,
-            rub_contact_c=truth[TRUTH_IN_C] > 0,
-            rub_contact_fraction=truth[TRUTH_FRACTION],
-            rub_force_b_n=truth[TRUTH_FORCE_B],
-            rub_force_c_n=truth[TRUTH_FORCE_C],
-            bearing_contact=bool(fluid_max >= self._p[P_CONTACT_RATIO]),
-            integration_steps=stats[STAT_STEPS] - steps_before[STAT_STEPS],
-            rejected_steps=(stats[STAT_REJECTED] - steps_before[STAT_REJECTED]
-                            + stats[STAT_FORCED] - steps_before[STAT_FORCED]),
+        return RigState(   # positional: keywords would cost a microsecond a block
+            self._sample_index * self.sample_dt,                        # time_s
+            truth[TRUTH_SPEED] / RPM_TO_RAD_S,                          # speed_rpm
+            truth[TRUTH_ECC_A],                                         # journal_eccentricity_a
+            truth[TRUTH_ECC_D],                                         # journal_eccentricity_d
+            fluid_max,                                                  # journal_eccentricity_max
+            truth[TRUTH_R_B] * 1e6,                                     # disk_b_radius_um
+            truth[TRUTH_R_C] * 1e6,                                     # disk_c_radius_um
+            truth[TRUTH_IN_B] > 0,                                      # rub_contact_b
+            truth[TRUTH_IN_C] > 0,                                      # rub_contact_c
+            truth[TRUTH_FRACTION],                                      # rub_contact_fraction
+            truth[TRUTH_FORCE_B],                                       # rub_force_b_n
+            truth[TRUTH_FORCE_C],                                       # rub_force_c_n
+            bool(fluid_max >= self._p[P_CONTACT_RATIO]),                # bearing_contact
+            stats[STAT_STEPS] - steps_before[STAT_STEPS],               # integration_steps
+            (stats[STAT_REJECTED] - steps_before[STAT_REJECTED]         # rejected_steps
+             + stats[STAT_FORCED] - steps_before[STAT_FORCED]),
         )
