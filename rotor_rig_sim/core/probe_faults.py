@@ -59,6 +59,11 @@ class ProbeFaults:
         return 1 <= self.channel <= N_CHANNELS and self.kind != FAULT_NONE
 
     @property
+    def in_force(self) -> bool:
+        """Any fault is in force: a displacement fault, or the keyphasor lost."""
+        return self.active or self.keyphasor_lost
+
+    @property
     def row(self) -> int:
         """Row of the faulted channel in `ProbeBlock.displacement_um` (-1 when none)."""
         return self.channel - 1 if self.active else -1

@@ -388,7 +388,7 @@ class RigSimulator:
         Everything here runs once per 20 ms block, and at the stiffest regime the block's
         integration takes ~200 µs: each microsecond of Python is half a per cent of it.
         """
-        t0 = self._sample_index * self.sample_dt
+        t0 = self.time_s
         samples = np.empty((n_samples, N_STATE))
         steps_before = self._stats.tolist()
         try:
@@ -408,9 +408,8 @@ class RigSimulator:
         noise = self.parameters.probe_noise_um
         if noise > 0.0:
             signals += self._rng.normal(0.0, noise, signals.shape)
-        faults = self._faults
-        if faults.keyphasor_lost or faults.active:
-            signals, keyphasor = apply_probe_faults(times, signals, keyphasor, samples[:, THETA], faults,
+        if self._faults.in_force:
+            signals, keyphasor = apply_probe_faults(times, signals, keyphasor, samples[:, THETA], self._faults,
                                                     self._fault_rng, self._fault_onset_s)
         values = truth.tolist()
         self._last_turn = values[TRUTH_LAST_TURN]
@@ -484,7 +483,7 @@ class RigSimulator:
         stats = self._stats.tolist()
         fluid_max = truth[TRUTH_ECC_MAX]
         return RigState(   # positional: keywords would cost a microsecond a block
-            self._sample_index * self.sample_dt,                        # time_s
+            self.time_s,                                                # time_s
             truth[TRUTH_SPEED] / RPM_TO_RAD_S,                          # speed_rpm
             truth[TRUTH_ECC_A],                                         # journal_eccentricity_a
             truth[TRUTH_ECC_D],                                         # journal_eccentricity_d
